@@ -1,0 +1,591 @@
+//! Closed-form inverse kinematics of the A465 geometry (thesis §4.3) with stance
+//! selection (DESIGN §4).
+//!
+//! The solver applies to any [`SerialArm`] whose DH chain has the A465's shape: a
+//! waist axis through the shoulder (α₀ = 0, α₁ = π/2), parallel shoulder and elbow
+//! axes one upper arm `A2 = a₂` apart (α₂ = 0), a forearm offset `D4 = d₄` along the
+//! wrist-roll axis (α₃ = −π/2) and a spherical wrist (α₄ = π/2, α₅ = −π/2), all
+//! other lengths zero. Base, shoulder, flange and tool transforms are free.
+//!
+//! Derivation in kinematic angles θ, with the wrist centre `p` in the shoulder frame,
+//! `r = c₁pₓ + s₁p_y` and `k₁ = A2 − D4 s₃`, `k₂ = D4 c₃`:
+//! - θ₁ = atan2(p_y, pₓ) (Forward) or that + π (Back), Eq. 4.12–4.13;
+//! - `r² + p_z² = A2² + D4² − 2 A2 D4 s₃` gives s₃, and c₃ = ±√(1 − s₃²);
+//! - `r + i p_z = (c₂ + i s₂)(k₁ + i k₂)` gives θ₂ = atan2(p_z, r) − atan2(k₂, k₁);
+//! - `R₃₆` pre-multiplied by `Rx(π/2)` is `Rz(θ₄)·Ry(−θ₅)·Rz(θ₆)`, a Z-Y-Z Euler
+//!   product: its third column is (−c₄s₅, −s₄s₅, c₅) and third row (s₅c₆, −s₅s₆, c₅).
+//!
+//! Labels: the elbow (at `A2(c₂, s₂)` in the arm plane) lies above the line from the
+//! shoulder to the wrist centre when `r·c₃ < 0` (the signed distance of the elbow
+//! from that line is `−A2 D4 c₃ r / |p|` in its vertical component), so Up takes
+//! `c₃ = −sign(r)√(1 − s₃²)`. Flip means sin θ₅ < 0.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::fmt;
+use std::str::FromStr;
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::model::{Frame, JOINT_COUNT, JointVector, SerialArm, wrap_angle};
+use crate::pose::Pose;
+
+/// A wrist centre within this distance of the joint-1 axis in both x and y (mm)
+/// leaves joint 1 undetermined; the previous joint 1 is kept.
+pub const SHOULDER_SINGULAR_MM: f64 = 0.001;
+/// `|sin θ₅|` below this leaves θ₄ and θ₆ coupled; θ₅ is set to 0 (or π) and the
+/// previous θ₄ is kept.
+pub const WRIST_SINGULAR_SIN: f64 = 1e-10;
+/// A wrist centre at most this far (mm) beyond full stretch (or inside the
+/// innermost reach) is solved at the boundary; further is out of reach.
+pub const REACH_TOLERANCE_MM: f64 = 0.05;
+
+/// Which way the arm reaches: joint 1 towards the wrist centre or away from it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Reach {
+    /// Kinematic θ₁ = atan2(p_y, pₓ) of the wrist centre.
+    Forward,
+    /// Kinematic θ₁ = atan2(p_y, pₓ) + π.
+    Back,
+}
+
+/// Where the elbow sits relative to the shoulder–wrist line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Elbow {
+    /// Above the line from the shoulder to the wrist centre.
+    Up,
+    /// Below it.
+    Down,
+}
+
+/// Whether the wrist is flipped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Wrist {
+    /// sin(kinematic θ₅) ≥ 0.
+    NoFlip,
+    /// sin(kinematic θ₅) < 0.
+    Flip,
+}
+
+/// One of the eight IK branches, written as three letters, e.g. `FUN`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Label {
+    /// Forward or back.
+    pub reach: Reach,
+    /// Elbow up or down.
+    pub elbow: Elbow,
+    /// Wrist not flipped or flipped.
+    pub wrist: Wrist,
+}
+
+impl Label {
+    /// The eight labels in the order solutions are reported:
+    /// FUN, FUF, FDN, FDF, BUN, BUF, BDN, BDF.
+    pub const ALL: [Label; 8] = {
+        use Elbow::*;
+        use Reach::*;
+        use Wrist::*;
+        const fn l(reach: Reach, elbow: Elbow, wrist: Wrist) -> Label {
+            Label {
+                reach,
+                elbow,
+                wrist,
+            }
+        }
+        [
+            l(Forward, Up, NoFlip),
+            l(Forward, Up, Flip),
+            l(Forward, Down, NoFlip),
+            l(Forward, Down, Flip),
+            l(Back, Up, NoFlip),
+            l(Back, Up, Flip),
+            l(Back, Down, NoFlip),
+            l(Back, Down, Flip),
+        ]
+    };
+}
+
+impl fmt::Display for Label {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let r = if self.reach == Reach::Forward { 'F' } else { 'B' };
+        let e = if self.elbow == Elbow::Up { 'U' } else { 'D' };
+        let w = if self.wrist == Wrist::NoFlip { 'N' } else { 'F' };
+        write!(f, "{r}{e}{w}")
+    }
+}
+
+/// A choice of any subset of reach, elbow and wrist; `None` leaves that one free.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Stance {
+    /// Required reach, or free.
+    pub reach: Option<Reach>,
+    /// Required elbow, or free.
+    pub elbow: Option<Elbow>,
+    /// Required wrist, or free.
+    pub wrist: Option<Wrist>,
+}
+
+impl Stance {
+    /// Every choice free (`***`).
+    pub const FREE: Stance = Stance {
+        reach: None,
+        elbow: None,
+        wrist: None,
+    };
+
+    /// The stance that fixes all three choices to `label`'s.
+    pub fn exactly(label: Label) -> Stance {
+        Stance {
+            reach: Some(label.reach),
+            elbow: Some(label.elbow),
+            wrist: Some(label.wrist),
+        }
+    }
+
+    /// True when `label` satisfies every fixed choice.
+    pub fn admits(&self, label: Label) -> bool {
+        self.reach.is_none_or(|r| r == label.reach)
+            && self.elbow.is_none_or(|e| e == label.elbow)
+            && self.wrist.is_none_or(|w| w == label.wrist)
+    }
+}
+
+impl fmt::Display for Stance {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let r = match self.reach {
+            Some(Reach::Forward) => 'F',
+            Some(Reach::Back) => 'B',
+            None => '*',
+        };
+        let e = match self.elbow {
+            Some(Elbow::Up) => 'U',
+            Some(Elbow::Down) => 'D',
+            None => '*',
+        };
+        let w = match self.wrist {
+            Some(Wrist::NoFlip) => 'N',
+            Some(Wrist::Flip) => 'F',
+            None => '*',
+        };
+        write!(f, "{r}{e}{w}")
+    }
+}
+
+/// A stance string that is not three letters of `F|B|*`, `U|D|*`, `N|F|*`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("stance `{0}` is not three letters: reach F|B|*, elbow U|D|*, wrist N|F|*")]
+pub struct StanceParseError(pub String);
+
+impl FromStr for Stance {
+    type Err = StanceParseError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || StanceParseError(s.to_string());
+        let c: Vec<char> = s.chars().collect();
+        if c.len() != 3 {
+            return Err(bad());
+        }
+        let reach = match c[0].to_ascii_uppercase() {
+            'F' => Some(Reach::Forward),
+            'B' => Some(Reach::Back),
+            '*' => None,
+            _ => return Err(bad()),
+        };
+        let elbow = match c[1].to_ascii_uppercase() {
+            'U' => Some(Elbow::Up),
+            'D' => Some(Elbow::Down),
+            '*' => None,
+            _ => return Err(bad()),
+        };
+        let wrist = match c[2].to_ascii_uppercase() {
+            'N' => Some(Wrist::NoFlip),
+            'F' => Some(Wrist::Flip),
+            '*' => None,
+            _ => return Err(bad()),
+        };
+        Ok(Stance {
+            reach,
+            elbow,
+            wrist,
+        })
+    }
+}
+
+/// One IK branch's answer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkCandidate {
+    /// Which branch.
+    pub label: Label,
+    /// User joint angles, rad, each wrapped into (−π, π].
+    pub joints_rad: JointVector,
+    /// Per joint, how far it lies outside its limit (0 inside), rad.
+    pub limit_excess_rad: JointVector,
+}
+
+impl IkCandidate {
+    /// True when every joint lies within its limit.
+    pub fn within_limits(&self) -> bool {
+        self.limit_excess_rad.iter().all(|e| *e == 0.0)
+    }
+}
+
+/// A selected IK solution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkSolution {
+    /// The branch it came from.
+    pub label: Label,
+    /// User joint angles, rad.
+    pub joints_rad: JointVector,
+}
+
+/// Why inverse kinematics gave no answer.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum IkError {
+    /// A target or previous-joint value is NaN or infinite.
+    #[error("{what} is {value}, which is not a finite number")]
+    InvalidInput {
+        /// Which input, e.g. "target x" or "previous joint 3".
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// The wrist centre is farther than full stretch or nearer than the innermost reach.
+    #[error(
+        "wrist centre is {distance_mm} mm from the shoulder; reachable range is {min_mm} to {max_mm} mm"
+    )]
+    OutOfReach {
+        /// Shoulder-to-wrist-centre distance, mm.
+        distance_mm: f64,
+        /// Innermost reachable distance |D4 − A2|, mm.
+        min_mm: f64,
+        /// Full stretch D4 + A2, mm.
+        max_mm: f64,
+    },
+    /// No branch admitted by the stance keeps every joint within its limits.
+    #[error("no solution within joint limits for stance {stance}; nearest is {nearest}: {excess}")]
+    JointLimits {
+        /// The requested stance.
+        stance: Stance,
+        /// The stance-admitted branch nearest to the previous joints.
+        nearest: Label,
+        /// Which of its joints are out and by how much.
+        excess: LimitExcess,
+    },
+}
+
+impl IkError {
+    /// The error's kind as the CLI prints it: `invalid-input`, `out-of-reach`, `joint-limits`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            IkError::InvalidInput { .. } => "invalid-input",
+            IkError::OutOfReach { .. } => "out-of-reach",
+            IkError::JointLimits { .. } => "joint-limits",
+        }
+    }
+}
+
+/// Joint-limit excess of a candidate, printed as the out-of-range joints.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LimitExcess {
+    /// User angles of the candidate, rad.
+    pub joints_rad: JointVector,
+    /// Excess per joint (positive above max, negative below min, 0 inside), rad.
+    pub excess_rad: JointVector,
+}
+
+impl fmt::Display for LimitExcess {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut first = true;
+        for i in 0..JOINT_COUNT {
+            let e = self.excess_rad[i];
+            if e != 0.0 {
+                if !first {
+                    write!(f, ", ")?;
+                }
+                first = false;
+                let side = if e > 0.0 { "above max" } else { "below min" };
+                write!(
+                    f,
+                    "joint {} at {} rad is {} rad {side}",
+                    i + 1,
+                    self.joints_rad[i],
+                    e.abs()
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why an arm has no closed-form solver.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{arm} has no closed-form inverse kinematics: {reason}; use the numeric solver")]
+pub struct NoClosedForm {
+    /// The arm's name.
+    pub arm: String,
+    /// Which DH parameter breaks the A465 pattern.
+    pub reason: String,
+}
+
+/// The closed-form solver for arms of the A465's shape (see the module docs).
+#[derive(Clone, Copy, Debug)]
+pub struct AnalyticIk {
+    a2_mm: f64,
+    d4_mm: f64,
+    /// `(Base·Shoulder)⁻¹`: world → first DH frame.
+    prefix_inverse: Frame,
+    /// `(Flange·Tool)⁻¹`: tool point → last DH frame.
+    suffix_inverse: Frame,
+}
+
+/// Angles closer than this to the A465 pattern's twists count as equal.
+const PATTERN_TOLERANCE: f64 = 1e-9;
+
+impl AnalyticIk {
+    /// The solver for `arm`, or why its DH chain does not have the A465's shape.
+    pub fn new(arm: &SerialArm) -> Result<Self, NoClosedForm> {
+        let alphas = [0.0, FRAC_PI_2, 0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2];
+        let fail = |reason: String| NoClosedForm {
+            arm: arm.name().to_string(),
+            reason,
+        };
+        for (i, link) in arm.links().iter().enumerate() {
+            if wrap_angle(link.alpha_rad - alphas[i]).abs() > PATTERN_TOLERANCE {
+                return Err(fail(format!(
+                    "alpha_rad of joint {} is {}, the pattern needs {}",
+                    i + 1,
+                    link.alpha_rad,
+                    alphas[i]
+                )));
+            }
+            let a_ok = if i == 2 { link.a_mm > 0.0 } else { link.a_mm.abs() < PATTERN_TOLERANCE };
+            let d_ok = if i == 3 { link.d_mm > 0.0 } else { link.d_mm.abs() < PATTERN_TOLERANCE };
+            if !a_ok || !d_ok {
+                return Err(fail(format!(
+                    "joint {} has a_mm {} and d_mm {}; the pattern needs only a_mm of joint 3 and d_mm of joint 4 (both positive)",
+                    i + 1,
+                    link.a_mm,
+                    link.d_mm
+                )));
+            }
+        }
+        Ok(AnalyticIk {
+            a2_mm: arm.links()[2].a_mm,
+            d4_mm: arm.links()[3].d_mm,
+            prefix_inverse: arm.prefix.inverse(),
+            suffix_inverse: arm.suffix.inverse(),
+        })
+    }
+
+    /// All eight solutions for the tool pose `target` (world), in the order of
+    /// [`Label::ALL`], each flagged within or outside the limits.
+    ///
+    /// `previous_rad` (user joints) resolves the singular cases: on the joint-1
+    /// axis joint 1 is kept, at the wrist singularity joint 4 is kept.
+    pub fn solve_all(
+        &self,
+        arm: &SerialArm,
+        target: &Pose,
+        previous_rad: &JointVector,
+    ) -> Result<[IkCandidate; 8], IkError> {
+        check_inputs(target, previous_rad)?;
+        let frame = self
+            .prefix_inverse
+            .compose(&Frame::from_pose(target))
+            .compose(&self.suffix_inverse);
+        self.solve_wrist_frame(arm, &frame, previous_rad)
+    }
+
+    /// The solution admitted by `stance`, within the limits and nearest to
+    /// `previous_rad` (least sum of squared wrapped joint differences).
+    pub fn solve(
+        &self,
+        arm: &SerialArm,
+        target: &Pose,
+        stance: Stance,
+        previous_rad: &JointVector,
+    ) -> Result<IkSolution, IkError> {
+        let all = self.solve_all(arm, target, previous_rad)?;
+        select(&all, stance, previous_rad)
+    }
+
+    /// [`Self::solve_all`] for a target given as the last DH frame's pose in the
+    /// first DH frame (shoulder frame), mm.
+    fn solve_wrist_frame(
+        &self,
+        arm: &SerialArm,
+        wrist: &Frame,
+        previous_rad: &JointVector,
+    ) -> Result<[IkCandidate; 8], IkError> {
+        let (a2, d4) = (self.a2_mm, self.d4_mm);
+        let p = wrist.translation;
+        let distance = p.norm();
+        let (min_mm, max_mm) = ((d4 - a2).abs(), d4 + a2);
+        if distance > max_mm + REACH_TOLERANCE_MM || distance < min_mm - REACH_TOLERANCE_MM {
+            return Err(IkError::OutOfReach {
+                distance_mm: distance,
+                min_mm,
+                max_mm,
+            });
+        }
+        let previous_kin = arm.to_kinematic(previous_rad);
+        let s3 = ((a2 * a2 + d4 * d4 - distance * distance) / (2.0 * a2 * d4)).clamp(-1.0, 1.0);
+        let c3_abs = (1.0 - s3 * s3).max(0.0).sqrt();
+
+        let theta1_forward =
+            if p.x.abs() < SHOULDER_SINGULAR_MM && p.y.abs() < SHOULDER_SINGULAR_MM {
+                previous_kin[0]
+            } else {
+                p.y.atan2(p.x)
+            };
+        let r_forward = theta1_forward.cos() * p.x + theta1_forward.sin() * p.y;
+
+        let mut out = [IkCandidate {
+            label: Label::ALL[0],
+            joints_rad: JointVector::zeros(),
+            limit_excess_rad: JointVector::zeros(),
+        }; 8];
+        let mut k = 0;
+        for (theta1, r) in [(theta1_forward, r_forward), (theta1_forward + PI, -r_forward)] {
+            let (s1, c1) = theta1.sin_cos();
+            // Up when r·c3 < 0; on the axis (r = 0) treat the reach as forward.
+            let up_sign = if r < 0.0 { 1.0 } else { -1.0 };
+            for c3 in [up_sign * c3_abs, -up_sign * c3_abs] {
+                let theta3 = s3.atan2(c3);
+                let k1 = a2 - d4 * s3;
+                let k2 = d4 * c3;
+                let theta2 = p.z.atan2(r) - k2.atan2(k1);
+                let (s23, c23) = (theta2 + theta3).sin_cos();
+                // R03 = Rz(θ1)·Rx(π/2)·Rz(θ2+θ3), columns written out.
+                let r03 = Matrix3::new(
+                    c1 * c23, -c1 * s23, s1, //
+                    s1 * c23, -s1 * s23, -c1, //
+                    s23, c23, 0.0,
+                );
+                let m = r03.transpose() * wrist.rotation;
+                // Q = Rx(π/2)·R36: rows (m0, −m2, m1).
+                let q = Matrix3::new(
+                    m[(0, 0)], m[(0, 1)], m[(0, 2)], //
+                    -m[(2, 0)], -m[(2, 1)], -m[(2, 2)], //
+                    m[(1, 0)], m[(1, 1)], m[(1, 2)],
+                );
+                let wrists = wrist_angles(&q, previous_kin[3]);
+                for (theta4, theta5, theta6) in wrists {
+                    let kin = JointVector::from([theta1, theta2, theta3, theta4, theta5, theta6]);
+                    let user = arm.to_user(&kin);
+                    out[k] = IkCandidate {
+                        label: Label::ALL[k],
+                        joints_rad: user,
+                        limit_excess_rad: arm.limit_excess(&user),
+                    };
+                    k += 1;
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The (NoFlip, Flip) wrist angles θ₄, θ₅, θ₆ of `Q = Rz(θ₄)·Ry(−θ₅)·Rz(θ₆)`.
+///
+/// At the wrist singularity only θ₄ ± θ₆ is defined: θ₅ = 0 (or π when the
+/// wrist is folded back) and θ₄ keeps `previous_theta4` (kinematic).
+#[inline]
+fn wrist_angles(q: &Matrix3<f64>, previous_theta4: f64) -> [(f64, f64, f64); 2] {
+    let s5 = q[(0, 2)].hypot(q[(1, 2)]);
+    let (theta4, theta5, theta6) = if s5 > WRIST_SINGULAR_SIN {
+        (
+            (-q[(1, 2)]).atan2(-q[(0, 2)]),
+            s5.atan2(q[(2, 2)]),
+            (-q[(2, 1)]).atan2(q[(2, 0)]),
+        )
+    } else {
+        // Rz(θ4)·Rz(θ6) = Rz(θ4+θ6) when θ5 = 0; Ry(π)·Rz(θ6−θ4) when θ5 = π.
+        let phi = q[(1, 0)].atan2(q[(1, 1)]);
+        if q[(2, 2)] > 0.0 {
+            (previous_theta4, 0.0, phi - previous_theta4)
+        } else {
+            (previous_theta4, PI, phi + previous_theta4)
+        }
+    };
+    [
+        (theta4, theta5, theta6),
+        (theta4 + PI, -theta5, theta6 + PI),
+    ]
+}
+
+fn check_inputs(target: &Pose, previous_rad: &JointVector) -> Result<(), IkError> {
+    const TARGET: [&str; 7] = [
+        "target x", "target y", "target z", "target quaternion i", "target quaternion j",
+        "target quaternion k", "target quaternion w",
+    ];
+    const PREVIOUS: [&str; JOINT_COUNT] = [
+        "previous joint 1",
+        "previous joint 2",
+        "previous joint 3",
+        "previous joint 4",
+        "previous joint 5",
+        "previous joint 6",
+    ];
+    let t = target.translation.vector;
+    let q = target.rotation.coords;
+    let values = [t.x, t.y, t.z, q.x, q.y, q.z, q.w];
+    for (what, value) in TARGET.iter().zip(values) {
+        if !value.is_finite() {
+            return Err(IkError::InvalidInput { what, value });
+        }
+    }
+    for (what, value) in PREVIOUS.iter().zip(previous_rad.iter()) {
+        if !value.is_finite() {
+            return Err(IkError::InvalidInput { what, value: *value });
+        }
+    }
+    Ok(())
+}
+
+/// Squared distance between two joint vectors with each difference wrapped into (−π, π].
+#[inline]
+pub fn joint_distance_squared(a: &JointVector, b: &JointVector) -> f64 {
+    (0..JOINT_COUNT).map(|i| wrap_angle(a[i] - b[i]).powi(2)).sum()
+}
+
+/// Picks from `candidates` the one `stance` admits, within limits, nearest to
+/// `previous_rad`; on a tie the earlier label wins.
+pub fn select(
+    candidates: &[IkCandidate; 8],
+    stance: Stance,
+    previous_rad: &JointVector,
+) -> Result<IkSolution, IkError> {
+    let mut best: Option<(f64, &IkCandidate)> = None;
+    // Every stance admits at least one label, so this is replaced below; the
+    // initial value only spares the loop an Option.
+    let mut nearest = (f64::INFINITY, &candidates[0]);
+    for c in candidates.iter().filter(|c| stance.admits(c.label)) {
+        let d = joint_distance_squared(&c.joints_rad, previous_rad);
+        if d < nearest.0 {
+            nearest = (d, c);
+        }
+        if c.within_limits() && best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, c));
+        }
+    }
+    match best {
+        Some((_, c)) => Ok(IkSolution {
+            label: c.label,
+            joints_rad: c.joints_rad,
+        }),
+        None => Err(IkError::JointLimits {
+            stance,
+            nearest: nearest.1.label,
+            excess: LimitExcess {
+                joints_rad: nearest.1.joints_rad,
+                excess_rad: nearest.1.limit_excess_rad,
+            },
+        }),
+    }
+}
+
+/// The wrist centre (origin of the last DH frame) in the world for a tool pose, mm.
+pub fn wrist_centre(arm: &SerialArm, target: &Pose) -> Vector3<f64> {
+    Frame::from_pose(target)
+        .compose(&arm.suffix.inverse())
+        .translation
+}

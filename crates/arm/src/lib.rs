@@ -1,0 +1,28 @@
+//! Serial-arm models and their kinematics, for the CRS A465 and arms like it.
+//!
+//! - [`model`]: the immutable arm description (DH chain in Craig's convention,
+//!   joint spaces, limits, transmission) and the A465 preset;
+//! - [`pose`]: poses and their world coordinates `x y z yaw pitch roll`;
+//! - [`kinematics`]: forward kinematics, the geometric Jacobian, singularity measures;
+//! - [`ik`]: the A465's closed-form inverse kinematics with stance selection;
+//! - [`numeric_ik`]: damped-least-squares IK for any chain;
+//! - [`motor`]: encoder pulses ⇄ joint angles;
+//! - [`robot_file`]: arms read from and written to TOML.
+//!
+//! Units: mm, rad, s everywhere (DESIGN §3). Functions allocate nothing unless
+//! their docs say so.
+
+#![warn(missing_docs)]
+
+pub mod ik;
+pub mod kinematics;
+pub mod model;
+pub mod motor;
+pub mod numeric_ik;
+pub mod pose;
+pub mod robot_file;
+
+pub use ik::{AnalyticIk, Elbow, IkCandidate, IkError, IkSolution, Label, Reach, Stance, Wrist};
+pub use kinematics::{forward_kinematics, jacobian, singularity_measure, SingularityMeasure};
+pub use model::{JOINT_COUNT, JointLimit, JointVector, SerialArm};
+pub use pose::{Pose, WorldCoordinates};
