@@ -419,7 +419,9 @@ impl AnalyticIk {
         let p = wrist.translation;
         let distance = p.norm();
         let (min_mm, max_mm) = ((d4 - a2).abs(), d4 + a2);
-        if distance > max_mm + REACH_TOLERANCE_MM || distance < min_mm - REACH_TOLERANCE_MM {
+        // 1e-9 mm of slack absorbs the rounding of the wrist-centre distance itself.
+        let tolerance = REACH_TOLERANCE_MM + 1e-9;
+        if distance > max_mm + tolerance || distance < min_mm - tolerance {
             return Err(IkError::OutOfReach {
                 distance_mm: distance,
                 min_mm,

@@ -26,13 +26,20 @@ pub struct PulseRangeError {
 /// Motor pulses for user joint angles (rad), rounded to the nearest integer,
 /// halves away from zero.
 pub fn motor_pulses(arm: &SerialArm, q_rad: &JointVector) -> Result<MotorPulses, PulseRangeError> {
+    // Checked first: a NaN on one joint would reach every motor through C (0·NaN = NaN).
+    if let Some(i) = q_rad.iter().position(|v| !v.is_finite()) {
+        return Err(PulseRangeError {
+            joint: i + 1,
+            value: q_rad[i],
+        });
+    }
     let t = arm.transmission();
     let motor = t.coupling * q_rad;
     let per_rad = t.pulses_per_rad();
     let mut out = [0i64; JOINT_COUNT];
     for i in 0..JOINT_COUNT {
         let p = (motor[i] * per_rad[i]).round();
-        if !q_rad[i].is_finite() || !p.is_finite() || p.abs() > MAX_PULSES {
+        if p.abs() > MAX_PULSES {
             return Err(PulseRangeError {
                 joint: i + 1,
                 value: q_rad[i],

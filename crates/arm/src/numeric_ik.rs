@@ -11,7 +11,7 @@ use nalgebra::{Matrix6, Vector6};
 
 use crate::kinematics::{jacobian_and_tool, tool_frame};
 use crate::model::{Frame, JOINT_COUNT, JointVector, SerialArm};
-use crate::pose::Pose;
+use crate::pose::{Pose, rotation_log};
 
 /// Settings of [`solve_numeric`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,8 +78,7 @@ pub enum NumericIkError {
 /// Pose error `[Δp; Δθ]` of `current` towards `target` (world frame), mm and rad.
 fn pose_error(target: &Frame, current: &Frame) -> Vector6<f64> {
     let dp = target.translation - current.translation;
-    let r = nalgebra::Rotation3::from_matrix_unchecked(target.rotation * current.rotation.transpose());
-    let dw = r.scaled_axis();
+    let dw = rotation_log(&(target.rotation * current.rotation.transpose()));
     Vector6::new(dp.x, dp.y, dp.z, dw.x, dw.y, dw.z)
 }
 

@@ -113,6 +113,42 @@ pub fn pose_from_parts(rotation: &Matrix3<f64>, translation: Vector3<f64>) -> Po
     )
 }
 
+/// The rotation vector `θ·u` of a rotation matrix (its matrix logarithm), rad.
+///
+/// Uses `θ = atan2(|vee(R − Rᵀ)|/2, (tr R − 1)/2)`, which keeps full relative
+/// precision for small angles (an `acos` of the trace loses half the digits there,
+/// which matters for finite differences and for IK convergence tests). Near θ = π
+/// the axis comes from the symmetric part instead.
+pub fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
+    let v = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    ) * 0.5;
+    let s = v.norm();
+    let c = (r.trace() - 1.0) * 0.5;
+    let angle = s.atan2(c);
+    if s > 1e-6 || c > 0.0 {
+        // sin θ/θ → 1 as θ → 0, so v/sinc(θ) is well conditioned here.
+        if s < 1e-300 {
+            return Vector3::zeros();
+        }
+        return v * (angle / s);
+    }
+    // θ ≈ π: R ≈ 2uuᵀ − I, so the axis is the largest column of R + I.
+    let b = r + Matrix3::identity();
+    let k = (0..3)
+        .max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)]))
+        .unwrap_or(0);
+    let mut axis = b.column(k).into_owned();
+    axis /= axis.norm();
+    // Pick the sign that agrees with the (small) skew part.
+    if axis.dot(&v) < 0.0 {
+        axis = -axis;
+    }
+    axis * angle
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -153,6 +189,19 @@ mod tests {
     }
 
     proptest::proptest! {
+        #[test]
+        fn rotation_log_inverts_axis_angle(
+            ax in -1.0..1.0f64, ay in -1.0..1.0f64, az in -1.0..1.0f64, angle in 1e-9..3.1415f64,
+        ) {
+            // Protects rotation_log against Rodrigues' formula, small angles included.
+            let axis = Vector3::new(ax, ay, az);
+            proptest::prop_assume!(axis.norm() > 1e-3);
+            let w = axis.normalize() * angle;
+            let r = Rotation3::from_scaled_axis(w);
+            let back = rotation_log(r.matrix());
+            proptest::prop_assert!((back - w).norm() <= 1e-12 * angle.max(1e-3) * 10.0, "{} vs {}", back, w);
+        }
+
         #[test]
         fn coordinates_round_trip(
             x in -1e3..1e3f64, y in -1e3..1e3f64, z in -1e3..1e3f64,
