@@ -26,6 +26,7 @@ use std::str::FromStr;
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::math::{atan2, sin_cos};
 use crate::model::{Frame, JOINT_COUNT, JointVector, SerialArm, wrap_angle};
 use crate::pose::Pose;
 
@@ -106,9 +107,17 @@ impl Label {
 
 impl fmt::Display for Label {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let r = if self.reach == Reach::Forward { 'F' } else { 'B' };
+        let r = if self.reach == Reach::Forward {
+            'F'
+        } else {
+            'B'
+        };
         let e = if self.elbow == Elbow::Up { 'U' } else { 'D' };
-        let w = if self.wrist == Wrist::NoFlip { 'N' } else { 'F' };
+        let w = if self.wrist == Wrist::NoFlip {
+            'N'
+        } else {
+            'F'
+        };
         write!(f, "{r}{e}{w}")
     }
 }
@@ -179,10 +188,10 @@ impl FromStr for Stance {
     type Err = StanceParseError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let bad = || StanceParseError(s.to_string());
-        let c: Vec<char> = s.chars().collect();
-        if c.len() != 3 {
+        let &[c0, c1, c2] = s.as_bytes() else {
             return Err(bad());
-        }
+        };
+        let c = [c0 as char, c1 as char, c2 as char];
         let reach = match c[0].to_ascii_uppercase() {
             'F' => Some(Reach::Forward),
             'B' => Some(Reach::Back),
@@ -356,8 +365,16 @@ impl AnalyticIk {
                     alphas[i]
                 )));
             }
-            let a_ok = if i == 2 { link.a_mm > 0.0 } else { link.a_mm.abs() < PATTERN_TOLERANCE };
-            let d_ok = if i == 3 { link.d_mm > 0.0 } else { link.d_mm.abs() < PATTERN_TOLERANCE };
+            let a_ok = if i == 2 {
+                link.a_mm > 0.0
+            } else {
+                link.a_mm.abs() < PATTERN_TOLERANCE
+            };
+            let d_ok = if i == 3 {
+                link.d_mm > 0.0
+            } else {
+                link.d_mm.abs() < PATTERN_TOLERANCE
+            };
             if !a_ok || !d_ok {
                 return Err(fail(format!(
                     "joint {} has a_mm {} and d_mm {}; the pattern needs only a_mm of joint 3 and d_mm of joint 4 (both positive)",
@@ -432,13 +449,21 @@ impl AnalyticIk {
         let s3 = ((a2 * a2 + d4 * d4 - distance * distance) / (2.0 * a2 * d4)).clamp(-1.0, 1.0);
         let c3_abs = (1.0 - s3 * s3).max(0.0).sqrt();
 
-        let theta1_forward =
-            if p.x.abs() < SHOULDER_SINGULAR_MM && p.y.abs() < SHOULDER_SINGULAR_MM {
-                previous_kin[0]
-            } else {
-                p.y.atan2(p.x)
-            };
-        let r_forward = theta1_forward.cos() * p.x + theta1_forward.sin() * p.y;
+        let theta1_forward = if p.x.abs() < SHOULDER_SINGULAR_MM && p.y.abs() < SHOULDER_SINGULAR_MM
+        {
+            previous_kin[0]
+        } else {
+            atan2(p.y, p.x)
+        };
+        let (s1f, c1f) = sin_cos(theta1_forward);
+        let r_forward = c1f * p.x + s1f * p.y;
+        // The four (reach, elbow) branches share their atan2s up to sign and π:
+        // θ3(−|c3|) = π − θ3(+|c3|), atan2(−k2, k1) = −atan2(k2, k1) and
+        // atan2(p_z, −r) = π − atan2(p_z, r); angles are wrapped on output.
+        let theta3_plus = atan2(s3, c3_abs);
+        let k1 = a2 - d4 * s3;
+        let elbow_plus = atan2(d4 * c3_abs, k1);
+        let phi_forward = atan2(p.z, r_forward);
 
         let mut out = [IkCandidate {
             label: Label::ALL[0],
@@ -446,31 +471,54 @@ impl AnalyticIk {
             limit_excess_rad: JointVector::zeros(),
         }; 8];
         let mut k = 0;
-        for (theta1, r) in [(theta1_forward, r_forward), (theta1_forward + PI, -r_forward)] {
-            let (s1, c1) = theta1.sin_cos();
+        for back in [false, true] {
+            let (theta1, s1, c1, r, phi) = if back {
+                (
+                    theta1_forward + PI,
+                    -s1f,
+                    -c1f,
+                    -r_forward,
+                    PI - phi_forward,
+                )
+            } else {
+                (theta1_forward, s1f, c1f, r_forward, phi_forward)
+            };
             // Up when r·c3 < 0; on the axis (r = 0) treat the reach as forward.
-            let up_sign = if r < 0.0 { 1.0 } else { -1.0 };
-            for c3 in [up_sign * c3_abs, -up_sign * c3_abs] {
-                let theta3 = s3.atan2(c3);
-                let k1 = a2 - d4 * s3;
-                let k2 = d4 * c3;
-                let theta2 = p.z.atan2(r) - k2.atan2(k1);
-                let (s23, c23) = (theta2 + theta3).sin_cos();
+            let up_takes_plus = r < 0.0;
+            for up in [true, false] {
+                let plus = up == up_takes_plus;
+                let (theta3, theta2) = if plus {
+                    (theta3_plus, phi - elbow_plus)
+                } else {
+                    (PI - theta3_plus, phi + elbow_plus)
+                };
+                let (s23, c23) = sin_cos(theta2 + theta3);
                 // R03 = Rz(θ1)·Rx(π/2)·Rz(θ2+θ3), columns written out.
                 let r03 = Matrix3::new(
-                    c1 * c23, -c1 * s23, s1, //
-                    s1 * c23, -s1 * s23, -c1, //
-                    s23, c23, 0.0,
+                    c1 * c23,
+                    -c1 * s23,
+                    s1, //
+                    s1 * c23,
+                    -s1 * s23,
+                    -c1, //
+                    s23,
+                    c23,
+                    0.0,
                 );
                 let m = r03.transpose() * wrist.rotation;
                 // Q = Rx(π/2)·R36: rows (m0, −m2, m1).
                 let q = Matrix3::new(
-                    m[(0, 0)], m[(0, 1)], m[(0, 2)], //
-                    -m[(2, 0)], -m[(2, 1)], -m[(2, 2)], //
-                    m[(1, 0)], m[(1, 1)], m[(1, 2)],
+                    m[(0, 0)],
+                    m[(0, 1)],
+                    m[(0, 2)], //
+                    -m[(2, 0)],
+                    -m[(2, 1)],
+                    -m[(2, 2)], //
+                    m[(1, 0)],
+                    m[(1, 1)],
+                    m[(1, 2)],
                 );
-                let wrists = wrist_angles(&q, previous_kin[3]);
-                for (theta4, theta5, theta6) in wrists {
+                for (theta4, theta5, theta6) in wrist_angles(&q, previous_kin[3]) {
                     let kin = JointVector::from([theta1, theta2, theta3, theta4, theta5, theta6]);
                     let user = arm.to_user(&kin);
                     out[k] = IkCandidate {
@@ -492,16 +540,17 @@ impl AnalyticIk {
 /// wrist is folded back) and θ₄ keeps `previous_theta4` (kinematic).
 #[inline]
 fn wrist_angles(q: &Matrix3<f64>, previous_theta4: f64) -> [(f64, f64, f64); 2] {
-    let s5 = q[(0, 2)].hypot(q[(1, 2)]);
+    // |Q02|, |Q12| ≤ 1, so the plain root cannot overflow and is cheaper than hypot.
+    let s5 = (q[(0, 2)] * q[(0, 2)] + q[(1, 2)] * q[(1, 2)]).sqrt();
     let (theta4, theta5, theta6) = if s5 > WRIST_SINGULAR_SIN {
         (
-            (-q[(1, 2)]).atan2(-q[(0, 2)]),
-            s5.atan2(q[(2, 2)]),
-            (-q[(2, 1)]).atan2(q[(2, 0)]),
+            atan2(-q[(1, 2)], -q[(0, 2)]),
+            atan2(s5, q[(2, 2)]),
+            atan2(-q[(2, 1)], q[(2, 0)]),
         )
     } else {
         // Rz(θ4)·Rz(θ6) = Rz(θ4+θ6) when θ5 = 0; Ry(π)·Rz(θ6−θ4) when θ5 = π.
-        let phi = q[(1, 0)].atan2(q[(1, 1)]);
+        let phi = atan2(q[(1, 0)], q[(1, 1)]);
         if q[(2, 2)] > 0.0 {
             (previous_theta4, 0.0, phi - previous_theta4)
         } else {
@@ -516,8 +565,13 @@ fn wrist_angles(q: &Matrix3<f64>, previous_theta4: f64) -> [(f64, f64, f64); 2] 
 
 fn check_inputs(target: &Pose, previous_rad: &JointVector) -> Result<(), IkError> {
     const TARGET: [&str; 7] = [
-        "target x", "target y", "target z", "target quaternion i", "target quaternion j",
-        "target quaternion k", "target quaternion w",
+        "target x",
+        "target y",
+        "target z",
+        "target quaternion i",
+        "target quaternion j",
+        "target quaternion k",
+        "target quaternion w",
     ];
     const PREVIOUS: [&str; JOINT_COUNT] = [
         "previous joint 1",
@@ -537,7 +591,10 @@ fn check_inputs(target: &Pose, previous_rad: &JointVector) -> Result<(), IkError
     }
     for (what, value) in PREVIOUS.iter().zip(previous_rad.iter()) {
         if !value.is_finite() {
-            return Err(IkError::InvalidInput { what, value: *value });
+            return Err(IkError::InvalidInput {
+                what,
+                value: *value,
+            });
         }
     }
     Ok(())
@@ -546,7 +603,9 @@ fn check_inputs(target: &Pose, previous_rad: &JointVector) -> Result<(), IkError
 /// Squared distance between two joint vectors with each difference wrapped into (−π, π].
 #[inline]
 pub fn joint_distance_squared(a: &JointVector, b: &JointVector) -> f64 {
-    (0..JOINT_COUNT).map(|i| wrap_angle(a[i] - b[i]).powi(2)).sum()
+    (0..JOINT_COUNT)
+        .map(|i| wrap_angle(a[i] - b[i]).powi(2))
+        .sum()
 }
 
 /// Picks from `candidates` the one `stance` admits, within limits, nearest to

@@ -5,7 +5,8 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
-use crate::model::{Frame, JOINT_COUNT, JointVector, SerialArm};
+use crate::math::sin_cos;
+use crate::model::{Frame, JOINT_COUNT, JointVector, SerialArm, Twist};
 use crate::pose::Pose;
 
 /// World frames of every DH frame `0..6` (after each joint turns) and of the tool.
@@ -17,38 +18,59 @@ pub struct ChainFrames {
     pub tool: Frame,
 }
 
-/// `frame · Rx(α)·Tx(a)·Rz(θ)·Tz(d)` for one Craig DH link, with (cos α, sin α)
-/// and (cos θ, sin θ) given; the structured product costs 30 multiplications
-/// instead of a full 4×4 product.
+/// `frame · Rx(α)·Tx(a)·Rz(θ)·Tz(d)` for one Craig DH link, with (cos θ, sin θ)
+/// given. The product is written on the columns: `Rx(α)` mixes y and z (or just
+/// swaps them for α = ±π/2), `Rz(θ)` mixes x and y, and the origin moves by `a`
+/// along the old x and `d` along the new z.
 #[inline(always)]
-fn dh_step(frame: &Frame, a_mm: f64, d_mm: f64, (ca, sa): (f64, f64), (ct, st): (f64, f64)) -> Frame {
+fn dh_step(frame: &Frame, a_mm: f64, d_mm: f64, twist: Twist, (ct, st): (f64, f64)) -> Frame {
     let r = &frame.rotation;
-    let x = r.column(0).into_owned();
-    let y0 = r.column(1).into_owned();
-    let z0 = r.column(2).into_owned();
-    // R·Rx(α): x stays, y = cα y0 + sα z0, z = −sα y0 + cα z0.
-    let y = y0 * ca + z0 * sa;
-    let z = z0 * ca - y0 * sa;
-    // ·Rz(θ): x' = cθ x + sθ y, y' = −sθ x + cθ y.
+    let x: Vector3<f64> = r.column(0).into_owned();
+    let y0: Vector3<f64> = r.column(1).into_owned();
+    let z0: Vector3<f64> = r.column(2).into_owned();
+    let (y, z) = match twist {
+        Twist::Zero => (y0, z0),
+        Twist::PlusHalfPi => (z0, -y0),
+        Twist::MinusHalfPi => (-z0, y0),
+        Twist::General(ca, sa) => (y0 * ca + z0 * sa, z0 * ca - y0 * sa),
+    };
     let xn = x * ct + y * st;
     let yn = y * ct - x * st;
-    let translation = frame.translation + x * a_mm + z * d_mm;
+    let mut translation = frame.translation;
+    if a_mm != 0.0 {
+        translation += x * a_mm;
+    }
+    if d_mm != 0.0 {
+        translation += z * d_mm;
+    }
     Frame {
         rotation: Matrix3::from_columns(&[xn, yn, z]),
         translation,
     }
 }
 
+/// (cos θᵢ, sin θᵢ) of every kinematic angle, computed before the chain so the
+/// six independent evaluations overlap instead of waiting on each frame product.
+#[inline(always)]
+fn joint_cos_sin(arm: &SerialArm, q_rad: &JointVector) -> [(f64, f64); JOINT_COUNT] {
+    // sin/cos are 2π-periodic, so the kinematic angle needs no wrapping here.
+    let mut out = [(1.0, 0.0); JOINT_COUNT];
+    for (i, cs) in out.iter_mut().enumerate() {
+        let (s, c) = sin_cos(q_rad[i] + arm.joint_offsets_rad[i]);
+        *cs = (c, s);
+    }
+    out
+}
+
 /// World frames of all joints and of the tool for user angles `q_rad`.
 #[inline]
 pub fn chain_frames(arm: &SerialArm, q_rad: &JointVector) -> ChainFrames {
+    let cs = joint_cos_sin(arm, q_rad);
     let mut frame = arm.prefix;
     let mut joints = [Frame::identity(); JOINT_COUNT];
     for (i, joint) in joints.iter_mut().enumerate() {
         let link = &arm.links[i];
-        // sin/cos are 2π-periodic, so the kinematic angle needs no wrapping here.
-        let (st, ct) = (q_rad[i] + arm.joint_offsets_rad[i]).sin_cos();
-        frame = dh_step(&frame, link.a_mm, link.d_mm, arm.cos_sin_alpha[i], (ct, st));
+        frame = dh_step(&frame, link.a_mm, link.d_mm, arm.twists[i], cs[i]);
         *joint = frame;
     }
     ChainFrames {
@@ -60,11 +82,10 @@ pub fn chain_frames(arm: &SerialArm, q_rad: &JointVector) -> ChainFrames {
 /// The tool point's frame in the world: `Base·Shoulder·T_arm(θ)·Flange·Tool`.
 #[inline]
 pub fn tool_frame(arm: &SerialArm, q_rad: &JointVector) -> Frame {
+    let cs = joint_cos_sin(arm, q_rad);
     let mut frame = arm.prefix;
-    for i in 0..JOINT_COUNT {
-        let link = &arm.links[i];
-        let (st, ct) = (q_rad[i] + arm.joint_offsets_rad[i]).sin_cos();
-        frame = dh_step(&frame, link.a_mm, link.d_mm, arm.cos_sin_alpha[i], (ct, st));
+    for (i, link) in arm.links.iter().enumerate() {
+        frame = dh_step(&frame, link.a_mm, link.d_mm, arm.twists[i], cs[i]);
     }
     frame.compose(&arm.suffix)
 }

@@ -7,6 +7,7 @@
 //! - [`ik`]: the A465's closed-form inverse kinematics with stance selection;
 //! - [`numeric_ik`]: damped-least-squares IK for any chain;
 //! - [`motor`]: encoder pulses ⇄ joint angles;
+//! - [`math`]: libm-free sine–cosine and angle wrapping for the hot paths;
 //! - [`robot_file`]: arms read from and written to TOML.
 //!
 //! Units: mm, rad, s everywhere (DESIGN §3). Functions allocate nothing unless
@@ -16,6 +17,7 @@
 
 pub mod ik;
 pub mod kinematics;
+pub mod math;
 pub mod model;
 pub mod motor;
 pub mod numeric_ik;
@@ -23,6 +25,6 @@ pub mod pose;
 pub mod robot_file;
 
 pub use ik::{AnalyticIk, Elbow, IkCandidate, IkError, IkSolution, Label, Reach, Stance, Wrist};
-pub use kinematics::{forward_kinematics, jacobian, singularity_measure, SingularityMeasure};
+pub use kinematics::{SingularityMeasure, forward_kinematics, jacobian, singularity_measure};
 pub use model::{JOINT_COUNT, JointLimit, JointVector, SerialArm};
 pub use pose::{Pose, WorldCoordinates};

@@ -14,7 +14,7 @@
 //! algorithms are free functions over it.
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::f64::consts::{FRAC_PI_2, TAU};
 
 use crate::pose::{Pose, WorldCoordinates};
 
@@ -25,17 +25,7 @@ pub const JOINT_COUNT: usize = 6;
 /// name of each use says which), joint 1 first.
 pub type JointVector = Vector6<f64>;
 
-/// Wraps an angle into (−π, π].
-#[inline]
-pub fn wrap_angle(angle: f64) -> f64 {
-    let mut a = angle % TAU;
-    if a <= -PI {
-        a += TAU;
-    } else if a > PI {
-        a -= TAU;
-    }
-    a
-}
+pub use crate::math::wrap_angle;
 
 /// Geometry of one link in Craig's DH convention (thesis Eq. 4.2).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,6 +36,42 @@ pub struct DhLink {
     pub a_mm: f64,
     /// Offset d_i along z_i after joint i turns, mm.
     pub d_mm: f64,
+}
+
+/// A link twist α, sorted into the values that make `Rx(α)` a permutation.
+///
+/// Most arms (the A465 among them) use only 0 and ±π/2; for those `Rx(α)` swaps
+/// and negates axes, so the forward kinematics skip its multiplications. Twists
+/// within 1e-15 rad of those values count as exact (cos(π/2) in doubles is 6e-17,
+/// which is the same approximation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Twist {
+    /// α = 0.
+    Zero,
+    /// α = +π/2.
+    PlusHalfPi,
+    /// α = −π/2.
+    MinusHalfPi,
+    /// Any other α, as (cos α, sin α).
+    General(f64, f64),
+}
+
+impl Twist {
+    /// Classifies a twist angle, rad.
+    pub fn of(alpha_rad: f64) -> Twist {
+        const EXACT: f64 = 1e-15;
+        let a = wrap_angle(alpha_rad);
+        if a.abs() < EXACT {
+            Twist::Zero
+        } else if (a - FRAC_PI_2).abs() < EXACT {
+            Twist::PlusHalfPi
+        } else if (a + FRAC_PI_2).abs() < EXACT {
+            Twist::MinusHalfPi
+        } else {
+            let (s, c) = crate::math::sin_cos(a);
+            Twist::General(c, s)
+        }
+    }
 }
 
 /// The range a joint may move in, user space, rad.
@@ -133,8 +159,8 @@ pub struct SerialArm {
     pub(crate) prefix: Frame,
     /// `Flange · Tool`, cached.
     pub(crate) suffix: Frame,
-    /// (cos α, sin α) per link, cached.
-    pub(crate) cos_sin_alpha: [(f64, f64); JOINT_COUNT],
+    /// Each link's twist, classified for the structured DH product.
+    pub(crate) twists: [Twist; JOINT_COUNT],
 }
 
 /// A rigid transform as a rotation matrix and a translation in mm: the form the
@@ -163,6 +189,22 @@ impl Frame {
             rotation: *pose.rotation.to_rotation_matrix().matrix(),
             translation: pose.translation.vector,
         }
+    }
+
+    /// The frame of a fixed model transform, with rotation entries within 1e-15
+    /// of 0 or ±1 made exact: the quaternion → matrix conversion leaves 2e-16
+    /// residue on axis-aligned transforms such as the A465 flange, and exact
+    /// entries keep the kinematics free of that noise.
+    pub fn from_pose_snapped(pose: &Pose) -> Self {
+        let mut f = Self::from_pose(pose);
+        for v in f.rotation.iter_mut() {
+            for exact in [0.0, 1.0, -1.0] {
+                if (*v - exact).abs() < 1e-15 {
+                    *v = exact;
+                }
+            }
+        }
+        f
     }
 
     /// The pose of this frame (re-orthonormalised through a quaternion).
@@ -255,7 +297,8 @@ impl SerialArm {
     pub fn with_tool(&self, tool: Pose) -> SerialArm {
         let mut arm = self.clone();
         arm.tool = tool;
-        arm.suffix = Frame::from_pose(&arm.flange).compose(&Frame::from_pose(&tool));
+        arm.suffix =
+            Frame::from_pose_snapped(&arm.flange).compose(&Frame::from_pose_snapped(&tool));
         arm
     }
 
@@ -263,7 +306,8 @@ impl SerialArm {
     pub fn with_base(&self, base: Pose) -> SerialArm {
         let mut arm = self.clone();
         arm.base = base;
-        arm.prefix = Frame::from_pose(&base).compose(&Frame::from_pose(&arm.shoulder));
+        arm.prefix =
+            Frame::from_pose_snapped(&base).compose(&Frame::from_pose_snapped(&arm.shoulder));
         arm
     }
 
@@ -458,9 +502,11 @@ impl SerialArm {
             what: "coupling",
             reason: "the motor coupling matrix is singular".into(),
         })?;
-        let cos_sin_alpha = d.links.map(|l| (l.alpha_rad.cos(), l.alpha_rad.sin()));
-        let prefix = Frame::from_pose(&d.base).compose(&Frame::from_pose(&d.shoulder));
-        let suffix = Frame::from_pose(&d.flange).compose(&Frame::from_pose(&d.tool));
+        let twists = d.links.map(|l| Twist::of(l.alpha_rad));
+        let prefix =
+            Frame::from_pose_snapped(&d.base).compose(&Frame::from_pose_snapped(&d.shoulder));
+        let suffix =
+            Frame::from_pose_snapped(&d.flange).compose(&Frame::from_pose_snapped(&d.tool));
         Ok(SerialArm {
             name: d.name,
             links: d.links,
@@ -481,7 +527,7 @@ impl SerialArm {
             },
             prefix,
             suffix,
-            cos_sin_alpha,
+            twists,
         })
     }
 
@@ -500,6 +546,8 @@ impl SerialArm {
 
 /// The description behind [`SerialArm::crs_a465`], for users who want to change
 /// one fact (a tool, a base) before building.
+// 3.1416 rad and 3.14 rad/s are the arm's published limits, not approximations of π.
+#[allow(clippy::approx_constant)]
 pub fn a465_description() -> ArmDescription {
     use nalgebra::{Isometry3, Translation3, UnitQuaternion};
     let link = |alpha_rad, a_mm, d_mm| DhLink {
@@ -510,8 +558,15 @@ pub fn a465_description() -> ArmDescription {
     let gear_ratio = JointVector::from([100.0, 100.0, -100.0, -101.0, -100.0, -101.0]);
     ArmDescription {
         name: "CRS A465".into(),
-        joint_names: ["waist", "shoulder", "elbow", "wrist roll", "wrist pitch", "tool roll"]
-            .map(String::from),
+        joint_names: [
+            "waist",
+            "shoulder",
+            "elbow",
+            "wrist roll",
+            "wrist pitch",
+            "tool roll",
+        ]
+        .map(String::from),
         links: [
             link(0.0, 0.0, 0.0),
             link(FRAC_PI_2, 0.0, 0.0),
@@ -541,6 +596,8 @@ pub fn a465_description() -> ArmDescription {
 mod tests {
     use super::*;
 
+    use std::f64::consts::{PI, TAU};
+
     #[test]
     fn wrap_maps_into_half_open_interval() {
         // Protects the (−π, π] convention of DESIGN §4 at its edges.
@@ -567,10 +624,18 @@ mod tests {
             max_rad: -1.0,
         };
         let e = SerialArm::new(d).unwrap_err();
-        assert_eq!(e.to_string(), "max_rad of joint 4 is -1, allowed at least min_rad");
+        assert_eq!(
+            e.to_string(),
+            "max_rad of joint 4 is -1, allowed at least min_rad"
+        );
         let mut d = a465_description();
         d.links[2].a_mm = f64::NAN;
-        assert!(SerialArm::new(d).unwrap_err().to_string().contains("a_mm of joint 3"));
+        assert!(
+            SerialArm::new(d)
+                .unwrap_err()
+                .to_string()
+                .contains("a_mm of joint 3")
+        );
         let mut d = a465_description();
         d.couplings = vec![(2, 2, 1.0)];
         assert!(SerialArm::new(d).is_err());

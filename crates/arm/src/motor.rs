@@ -15,7 +15,9 @@ pub const MAX_PULSES: f64 = 9_007_199_254_740_992.0;
 
 /// A joint angle that cannot become a pulse count.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-#[error("joint {joint} is {value} rad, which gives no pulse count (needs a finite angle below {MAX_PULSES} pulses)")]
+#[error(
+    "joint {joint} is {value} rad, which gives no pulse count (needs a finite angle below {MAX_PULSES} pulses)"
+)]
 pub struct PulseRangeError {
     /// 1-based joint number.
     pub joint: usize,

@@ -97,12 +97,16 @@ pub fn solve_numeric(
     options: &NumericIkOptions,
 ) -> Result<NumericIkSolution, NumericIkError> {
     if !seed_rad.iter().all(|v| v.is_finite()) {
-        return Err(NumericIkError::InvalidInput { what: "seed joints" });
+        return Err(NumericIkError::InvalidInput {
+            what: "seed joints",
+        });
     }
     let t = target.translation.vector;
     let qc = target.rotation.coords;
     if !(t.iter().all(|v| v.is_finite()) && qc.iter().all(|v| v.is_finite())) {
-        return Err(NumericIkError::InvalidInput { what: "target pose" });
+        return Err(NumericIkError::InvalidInput {
+            what: "target pose",
+        });
     }
     let target = Frame::from_pose(target);
     let scale = arm.characteristic_length_mm();

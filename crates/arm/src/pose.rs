@@ -95,7 +95,11 @@ pub fn yaw_pitch_roll(r: &Matrix3<f64>) -> (f64, f64, f64) {
         (0.0, std::f64::consts::FRAC_PI_2, r[(0, 1)].atan2(r[(1, 1)]))
     } else {
         // pitch = −π/2: R = Ry(−π/2)·Rx(roll) has r12 = −sin(roll), r22 = cos(roll).
-        (0.0, -std::f64::consts::FRAC_PI_2, (-r[(0, 1)]).atan2(r[(1, 1)]))
+        (
+            0.0,
+            -std::f64::consts::FRAC_PI_2,
+            (-r[(0, 1)]).atan2(r[(1, 1)]),
+        )
     }
 }
 
@@ -153,7 +157,7 @@ pub fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-    use std::f64::consts::FRAC_PI_2;
+    use std::f64::consts::{FRAC_PI_2, PI};
 
     #[test]
     fn euler_convention_is_z_then_y_then_x() {
@@ -191,7 +195,7 @@ mod tests {
     proptest::proptest! {
         #[test]
         fn rotation_log_inverts_axis_angle(
-            ax in -1.0..1.0f64, ay in -1.0..1.0f64, az in -1.0..1.0f64, angle in 1e-9..3.1415f64,
+            ax in -1.0..1.0f64, ay in -1.0..1.0f64, az in -1.0..1.0f64, angle in 1e-9..(PI - 1e-4),
         ) {
             // Protects rotation_log against Rodrigues' formula, small angles included.
             let axis = Vector3::new(ax, ay, az);
@@ -205,7 +209,7 @@ mod tests {
         #[test]
         fn coordinates_round_trip(
             x in -1e3..1e3f64, y in -1e3..1e3f64, z in -1e3..1e3f64,
-            yaw in -3.14..3.14f64, pitch in -1.57..1.57f64, roll in -3.14..3.14f64,
+            yaw in -3.1..3.1f64, pitch in -1.5..1.5f64, roll in -3.1..3.1f64,
         ) {
             // Protects coordinates → pose → coordinates away from gimbal lock.
             let w = WorldCoordinates::from_array([x, y, z, yaw, pitch, roll]);

@@ -120,7 +120,8 @@ pub fn arm_from_toml(source: &str) -> Result<SerialArm, RobotFileError> {
             ),
         });
     }
-    let get = |f: fn(&FileJoint) -> &Spanned<f64>| JointVector::from_fn(|i, _| *f(&joints[i]).get_ref());
+    let get =
+        |f: fn(&FileJoint) -> &Spanned<f64>| JointVector::from_fn(|i, _| *f(&joints[i]).get_ref());
     let mut couplings = Vec::new();
     for (i, j) in joints.iter().enumerate() {
         if let Some(c) = &j.coupling {
@@ -129,7 +130,8 @@ pub fn arm_from_toml(source: &str) -> Result<SerialArm, RobotFileError> {
             couplings.push((i, c.joint.checked_sub(1).unwrap_or(usize::MAX), c.factor));
         }
     }
-    let transform = |t: &Option<FileTransform>| t.as_ref().map_or(Pose::identity(), FileTransform::to_pose);
+    let transform =
+        |t: &Option<FileTransform>| t.as_ref().map_or(Pose::identity(), FileTransform::to_pose);
     let description = ArmDescription {
         name: file.name.clone(),
         joint_names: std::array::from_fn(|i| joints[i].name.clone()),

@@ -6,11 +6,11 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use arm::ik::{REACH_TOLERANCE_MM, joint_distance_squared, wrist_centre};
 use arm::kinematics::{chain_frames, jacobian, singularity_measure};
 use arm::model::wrap_angle;
+use arm::pose::rotation_log;
 use arm::{
     AnalyticIk, Elbow, IkError, JointVector, Label, Pose, Reach, SerialArm, Stance,
     WorldCoordinates, Wrist, forward_kinematics,
 };
-use arm::pose::rotation_log;
 use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
 
@@ -121,7 +121,11 @@ fn shoulder_singularity_keeps_previous_joint_one() {
         assert!((all[0].joints_rad[0] - previous_j1).abs() < 1e-12);
         for c in &all {
             let (dp, dr) = pose_gap(&forward_kinematics(&arm, &c.joints_rad), &pose);
-            assert!(dp < 1e-9 && dr < 1e-9, "{} off by {dp} mm {dr} rad", c.label);
+            assert!(
+                dp < 1e-9 && dr < 1e-9,
+                "{} off by {dp} mm {dr} rad",
+                c.label
+            );
         }
     }
 }
@@ -221,7 +225,9 @@ fn joint_limit_errors_name_the_joints_out() {
     let ready = *arm.ready_position();
     let pose = forward_kinematics(&arm, &ready);
     // Back reach from the ready pose needs j1 = π, beyond the ±3.0 rad limit.
-    let e = ik.solve(&arm, &pose, "B**".parse().unwrap(), &ready).unwrap_err();
+    let e = ik
+        .solve(&arm, &pose, "B**".parse().unwrap(), &ready)
+        .unwrap_err();
     assert_eq!(e.kind(), "joint-limits");
     let text = e.to_string();
     assert!(text.contains("stance B**"), "{text}");
@@ -237,7 +243,9 @@ fn non_finite_inputs_are_invalid_input() {
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let mut w = WorldCoordinates::from_array([400.0, 0.0, 600.0, 0.0, 0.0, 0.0]);
         w.y = bad;
-        let e = ik.solve(&arm, &w.to_pose(), Stance::FREE, &ready).unwrap_err();
+        let e = ik
+            .solve(&arm, &w.to_pose(), Stance::FREE, &ready)
+            .unwrap_err();
         assert_eq!(e.kind(), "invalid-input");
         let mut previous = ready;
         previous[2] = bad;
@@ -258,7 +266,10 @@ fn stance_strings_parse_and_print() {
         assert!(bad.parse::<Stance>().is_err(), "{bad}");
     }
     let order: Vec<String> = Label::ALL.iter().map(|l| l.to_string()).collect();
-    assert_eq!(order, ["FUN", "FUF", "FDN", "FDF", "BUN", "BUF", "BDN", "BDF"]);
+    assert_eq!(
+        order,
+        ["FUN", "FUF", "FDN", "FDF", "BUN", "BUF", "BDN", "BDF"]
+    );
 }
 
 #[test]

@@ -76,7 +76,10 @@ fn pulse_counts_match_the_design_numbers() {
     let (q4, q5) = (0.6 / per_rad[3], -1.4 / per_rad[4]);
     let p = motor_pulses(&arm, &JointVector::from([0.0, 0.0, 0.0, q4, q5, 0.0])).unwrap();
     assert_eq!((p[3], p[4]), (1, -1));
-    let bad = motor_pulses(&arm, &JointVector::from([0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]));
+    let bad = motor_pulses(
+        &arm,
+        &JointVector::from([0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]),
+    );
     assert_eq!(bad.unwrap_err().joint, 2);
 }
 
@@ -85,8 +88,13 @@ fn ur5e_zero_pose_matches_its_published_geometry() {
     // Protects describing another arm: at zero the UR5e flange sits at
     // (a2 + a3, −(d4 + d6), d1 − d5) = (−817.2, −232.9, 62.8) mm.
     let ur = arm_from_toml(UR5E_FILE).unwrap();
-    let p = forward_kinematics(&ur, &JointVector::zeros()).translation.vector;
-    assert!((p - nalgebra::Vector3::new(-817.2, -232.9, 62.8)).norm() < 1e-9, "{p}");
+    let p = forward_kinematics(&ur, &JointVector::zeros())
+        .translation
+        .vector;
+    assert!(
+        (p - nalgebra::Vector3::new(-817.2, -232.9, 62.8)).norm() < 1e-9,
+        "{p}"
+    );
     assert!(AnalyticIk::new(&ur).is_err(), "the UR5e is not A465-shaped");
 }
 
@@ -117,7 +125,12 @@ fn numeric_ik_reports_an_unreachable_target() {
     // Protects the failure path: no convergence is an error with the remaining error, not a wrong answer.
     let arm = SerialArm::crs_a465();
     let far = WorldCoordinates::from_array([2000.0, 0.0, 500.0, 0.0, 0.0, 0.0]).to_pose();
-    let e = solve_numeric(&arm, &far, arm.ready_position(), &NumericIkOptions::default());
+    let e = solve_numeric(
+        &arm,
+        &far,
+        arm.ready_position(),
+        &NumericIkOptions::default(),
+    );
     assert!(e.unwrap_err().to_string().contains("no convergence"));
 }
 
@@ -126,13 +139,21 @@ fn bad_files_name_the_line_and_the_value() {
     // Protects the file boundary: unknown keys, wrong joint counts and bad values say where.
     let unknown = A465_FILE.replacen("a_mm = 304.8", "a_mm = 304.8\nlength = 3", 1);
     let e = arm_from_toml(&unknown).unwrap_err();
-    let line = unknown.lines().position(|l| l.starts_with("length")).unwrap() + 1;
+    let line = unknown
+        .lines()
+        .position(|l| l.starts_with("length"))
+        .unwrap()
+        + 1;
     assert_eq!(e.line, line, "{e}");
     assert!(e.message.contains("unknown field `length`"), "{e}");
 
     let bad_limit = A465_FILE.replacen("max_rad = 2.007", "max_rad = -2.5", 1);
     let e = arm_from_toml(&bad_limit).unwrap_err();
-    let line = bad_limit.lines().position(|l| l == "max_rad = -2.5").unwrap() + 1;
+    let line = bad_limit
+        .lines()
+        .position(|l| l == "max_rad = -2.5")
+        .unwrap()
+        + 1;
     assert_eq!(e.line, line);
     assert!(e.to_string().contains("max_rad of joint 3 is -2.5"), "{e}");
 
@@ -141,7 +162,12 @@ fn bad_files_name_the_line_and_the_value() {
     assert!(e.message.contains("found 5 [[joint]] tables"), "{e}");
 
     let nan = A465_FILE.replacen("d_mm = 330.2", "d_mm = nan", 1);
-    assert!(arm_from_toml(&nan).unwrap_err().to_string().contains("d_mm of joint 4 is NaN"));
+    assert!(
+        arm_from_toml(&nan)
+            .unwrap_err()
+            .to_string()
+            .contains("d_mm of joint 4 is NaN")
+    );
 
     let typo = A465_FILE.replacen("gear_ratio = 100.0", "gear_ratio = \"x\"", 1);
     assert!(arm_from_toml(&typo).is_err());

@@ -1,1 +1,28 @@
-fn main() {}
+//! `bowlsand`: the command-line program. Thin: parse, call the libraries, print.
+
+mod io;
+mod kin;
+
+use clap::{Parser, Subcommand};
+
+/// Force-controlled robotic sanding of wooden bowls.
+#[derive(Debug, Parser)]
+#[command(name = "bowlsand", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Kinematics of the arm: fk, ik, motor, joints.
+    Kin(kin::KinArgs),
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    let code = match cli.command {
+        Command::Kin(args) => kin::run(args)?,
+    };
+    std::process::exit(code);
+}

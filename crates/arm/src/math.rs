@@ -1,0 +1,246 @@
+//! Scalar helpers for the kinematic hot paths: a sine–cosine pair, `atan2` and
+//! angle wrapping without libm calls.
+//!
+//! `f64::sin_cos` calls libm's `sin` and `cos` separately and `%` calls `fmod`;
+//! in the forward kinematics these calls were most of the time. [`sin_cos`] reduces
+//! the argument once (Cody–Waite, π/2 split in three parts, exact for
+//! |x| < 2¹⁹·π/2) and evaluates both fdlibm-style minimax kernels on [−π/4, π/4],
+//! whose published coefficients give errors below one unit in the last place.
+//! Larger arguments fall back to libm. [`atan2`] reduces to `atan(t)`, `t ∈ [0, 1]`,
+//! then to `atan(cₖ) + atan(u)` with `cₖ = k/16` (exact in binary, `atan(cₖ)`
+//! tabulated) and `u = (t − cₖ)/(1 + t cₖ)`, `|u| < 1/32`, where the Taylor series to
+//! u¹¹ is already accurate to 1e-20.
+
+// The kernel constants keep the digits they are published with; each literal
+// rounds to the intended double all the same.
+#![allow(clippy::excessive_precision)]
+
+use std::f64::consts::{FRAC_2_PI, FRAC_PI_4, PI, TAU};
+
+/// 1.5·2⁵²: adding and subtracting it rounds a double of magnitude below 2⁵¹ to
+/// the nearest integer (ties to even) without a libm call.
+const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+
+// π/2 = PIO2_1 + PIO2_2 + PIO2_3 + …, each part with 33 significant bits so that
+// k·PIO2_n is exact for |k| < 2²⁰.
+const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
+const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
+const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21;
+const PIO2_3T: f64 = 8.478_427_660_368_899_569_97e-32;
+
+const S1: f64 = -1.666_666_666_666_663_243_48e-1;
+const S2: f64 = 8.333_333_333_322_489_461_24e-3;
+const S3: f64 = -1.984_126_982_985_794_931_34e-4;
+const S4: f64 = 2.755_731_370_707_006_767_89e-6;
+const S5: f64 = -2.505_076_025_340_686_341_95e-8;
+const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+const C1: f64 = 4.166_666_666_666_660_190_37e-2;
+const C2: f64 = -1.388_888_888_887_410_957_49e-3;
+const C3: f64 = 2.480_158_728_947_672_941_78e-5;
+const C4: f64 = -2.755_731_435_139_066_330_35e-7;
+const C5: f64 = 2.087_572_321_298_174_827_90e-9;
+const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+
+/// A non-zero multiple of π/2 closer than this (rad) to `x` is taken as exact, so
+/// that `sin_cos(π/2)` is `(1, 0)` rather than `(1, 6.1e-17)`: the joint offsets
+/// ±π/2 and the ready position then give exact zeros and ones. 1e-15 rad is a few
+/// ulp of the angles involved (ulp(π) = 4.4e-16), below what their doubles resolve.
+const SNAP_RAD: f64 = 1e-15;
+
+/// Arguments beyond this use libm (the three-part reduction stays exact below it).
+const FAST_LIMIT: f64 = 8.0e5;
+
+#[inline(always)]
+fn kernel_sin(x: f64) -> f64 {
+    let z = x * x;
+    let r = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
+    x + z * x * (S1 + z * r)
+}
+
+#[inline(always)]
+fn kernel_cos(x: f64) -> f64 {
+    let z = x * x;
+    let r = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    // (1 − w) − hz recovers the rounding error of w, keeping cos accurate near ±π/4.
+    w + (((1.0 - w) - hz) + z * r)
+}
+
+/// `(sin x, cos x)` for `x` in rad, each within about one ulp of the exact value
+/// (within 1e-15 absolute next to non-zero multiples of π/2, which snap to exact).
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if x.is_nan() || x.abs() >= FAST_LIMIT {
+        return x.sin_cos();
+    }
+    let k = (x * FRAC_2_PI + ROUND_MAGIC) - ROUND_MAGIC;
+    let mut r = ((x - k * PIO2_1) - k * PIO2_2) - k * (PIO2_3 + PIO2_3T);
+    if k != 0.0 && r.abs() < SNAP_RAD {
+        r = 0.0;
+    }
+    let (s, c) = (kernel_sin(r), kernel_cos(r));
+    match (k as i64) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// atan(k/16) for k = 0..=16, each the double nearest the exact value.
+const ATAN_SIXTEENTHS: [f64; 17] = [
+    0.0,
+    0.06241880999595735,
+    0.12435499454676144,
+    0.18534794999569476,
+    0.24497866312686414,
+    0.3028848683749714,
+    0.35877067027057225,
+    0.4124104415973873,
+    0.4636476090008061,
+    0.5123894603107377,
+    0.5585993153435624,
+    0.6022873461349642,
+    0.6435011087932844,
+    0.6823165548747481,
+    0.7188299996216245,
+    0.7531512809621944,
+    FRAC_PI_4,
+];
+
+/// atan(t) for t in [0, 1].
+#[inline(always)]
+fn atan_unit(t: f64) -> f64 {
+    let k = (t * 16.0 + ROUND_MAGIC) - ROUND_MAGIC;
+    let c = k * 0.0625;
+    let u = (t - c) / (1.0 + t * c);
+    let z = u * u;
+    let series = u
+        * (1.0
+            + z * (-1.0 / 3.0
+                + z * (1.0 / 5.0 + z * (-1.0 / 7.0 + z * (1.0 / 9.0 + z * (-1.0 / 11.0))))));
+    ATAN_SIXTEENTHS[(k as usize).min(16)] + series
+}
+
+/// `atan2(y, x)` in (−π, π], rad, within a few ulp of libm (which handles zeros,
+/// infinities and NaN here).
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let big = ax.max(ay);
+    if !(big.is_finite() && big > 0.0 && ax.min(ay) > big * 1e-300) {
+        return y.atan2(x);
+    }
+    let a = if ay <= ax {
+        atan_unit(ay / ax)
+    } else {
+        std::f64::consts::FRAC_PI_2 - atan_unit(ax / ay)
+    };
+    let a = if x < 0.0 { PI - a } else { a };
+    if y < 0.0 { -a } else { a }
+}
+
+/// Wraps an angle into (−π, π] (rad) without `fmod`.
+#[inline]
+pub fn wrap_angle(angle: f64) -> f64 {
+    if angle > -PI && angle <= PI {
+        return angle;
+    }
+    if !angle.is_finite() {
+        return f64::NAN;
+    }
+    if angle.abs() >= 1e15 {
+        // Too large to round through ROUND_MAGIC; rare enough for libm.
+        let a = angle % TAU;
+        return if a > PI {
+            a - TAU
+        } else if a <= -PI {
+            a + TAU
+        } else {
+            a
+        };
+    }
+    let turns = (angle / TAU + ROUND_MAGIC) - ROUND_MAGIC;
+    let a = angle - turns * TAU;
+    if a > PI {
+        a - TAU
+    } else if a <= -PI {
+        a + TAU
+    } else {
+        a
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sin_cos_matches_libm_to_an_ulp() {
+        // Protects the fast pair against libm over the joint range and beyond,
+        // including quadrant boundaries.
+        let mut worst: f64 = 0.0;
+        let n = 200_000;
+        for i in 0..=n {
+            let x = -40.0 + 80.0 * i as f64 / n as f64;
+            let (s, c) = sin_cos(x);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        for k in -64..=64 {
+            for d in [-1e-12, 1e-12] {
+                let x = k as f64 * std::f64::consts::FRAC_PI_4 + d;
+                let (s, c) = sin_cos(x);
+                worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+            }
+        }
+        assert!(worst <= 2.3e-16, "worst error {worst}");
+        assert_eq!(sin_cos(std::f64::consts::FRAC_PI_2), (1.0, 0.0));
+        assert_eq!(sin_cos(-std::f64::consts::PI), (-0.0, -1.0));
+        assert_eq!(sin_cos(1e-300), (1e-300, 1.0));
+        assert_eq!(sin_cos(1e7), 1e7f64.sin_cos());
+        let (s, c) = sin_cos(f64::NAN);
+        assert!(s.is_nan() && c.is_nan());
+    }
+
+    #[test]
+    fn atan2_matches_libm_to_a_few_ulp() {
+        // Protects the fast atan2 in every quadrant, on the axes and near the diagonals.
+        let mut worst: f64 = 0.0;
+        let n = 400;
+        for i in 0..n {
+            for j in 0..n {
+                let x = -2.0 + 4.0 * i as f64 / (n - 1) as f64;
+                let y = -2.0 + 4.0 * j as f64 / (n - 1) as f64;
+                for (y, x) in [(y, x), (y * 1e-7, x), (y, x * 1e-7), (y * 300.0, x)] {
+                    worst = worst.max((atan2(y, x) - y.atan2(x)).abs());
+                }
+            }
+        }
+        assert!(worst <= 4.5e-16, "worst error {worst}");
+        for (y, x) in [
+            (0.0, 0.0),
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (1.0, 0.0),
+            (f64::NAN, 1.0),
+            (1.0, f64::INFINITY),
+        ] {
+            assert_eq!(atan2(y, x).to_bits(), y.atan2(x).to_bits(), "{y} {x}");
+        }
+    }
+
+    #[test]
+    fn wrap_matches_the_fmod_definition() {
+        // Protects (−π, π] wrapping against the plain fmod definition.
+        for i in -5000..=5000 {
+            let x = i as f64 * 0.0137 + 1e-3;
+            let w = wrap_angle(x);
+            assert!(w > -PI && w <= PI);
+            assert!(((w - x) / TAU - ((w - x) / TAU).round()).abs() < 1e-12);
+        }
+        assert_eq!(wrap_angle(PI), PI);
+        assert_eq!(wrap_angle(-PI), PI);
+        assert!(wrap_angle(f64::INFINITY).is_nan());
+    }
+}
