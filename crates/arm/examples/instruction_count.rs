@@ -15,8 +15,10 @@ use std::hint::black_box;
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let (Some(what), Some(n)) = (args.next(), args.next().and_then(|n| n.parse::<usize>().ok()))
-    else {
+    let (Some(what), Some(n)) = (
+        args.next(),
+        args.next().and_then(|n| n.parse::<usize>().ok()),
+    ) else {
         eprintln!("usage: instruction_count frame|fk|jacobian|ik-all|ik N");
         std::process::exit(2);
     };
@@ -33,7 +35,12 @@ fn main() {
             "fk" => drop(black_box(forward_kinematics(&arm, black_box(&qs[i])))),
             "jacobian" => drop(black_box(jacobian(&arm, black_box(&qs[i])))),
             "ik-all" => drop(black_box(ik.solve_all(&arm, black_box(&poses[i]), &qs[i]))),
-            "ik" => drop(black_box(ik.solve(&arm, black_box(&poses[i]), Stance::FREE, &qs[i]))),
+            "ik" => drop(black_box(ik.solve(
+                &arm,
+                black_box(&poses[i]),
+                Stance::FREE,
+                &qs[i],
+            ))),
             other => {
                 eprintln!("unknown function `{other}`");
                 std::process::exit(2);
