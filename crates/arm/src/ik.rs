@@ -268,6 +268,9 @@ pub enum IkError {
         /// Full stretch D4 + A2, mm.
         max_mm: f64,
     },
+    /// The arm passed to the solver has other DH links than the one it was built for.
+    #[error("the arm's DH links differ from those this solver was built for")]
+    WrongArm,
     /// No branch admitted by the stance keeps every joint within its limits.
     #[error("no solution within joint limits for stance {stance}; nearest is {nearest}: {excess}")]
     JointLimits {
@@ -284,7 +287,7 @@ impl IkError {
     /// The error's kind as the CLI prints it: `invalid-input`, `out-of-reach`, `joint-limits`.
     pub fn kind(&self) -> &'static str {
         match self {
-            IkError::InvalidInput { .. } => "invalid-input",
+            IkError::InvalidInput { .. } | IkError::WrongArm => "invalid-input",
             IkError::OutOfReach { .. } => "out-of-reach",
             IkError::JointLimits { .. } => "joint-limits",
         }
@@ -337,12 +340,9 @@ pub struct NoClosedForm {
 /// The closed-form solver for arms of the A465's shape (see the module docs).
 #[derive(Clone, Copy, Debug)]
 pub struct AnalyticIk {
-    a2_mm: f64,
-    d4_mm: f64,
-    /// `(Base·Shoulder)⁻¹`: world → first DH frame.
-    prefix_inverse: Frame,
-    /// `(Flange·Tool)⁻¹`: tool point → last DH frame.
-    suffix_inverse: Frame,
+    /// The DH links the solver was validated for; every call checks the arm it is
+    /// given against them, so a solver is never applied to a different chain.
+    links: [crate::model::DhLink; JOINT_COUNT],
 }
 
 /// Angles closer than this to the A465 pattern's twists count as equal.
@@ -385,15 +385,15 @@ impl AnalyticIk {
             }
         }
         Ok(AnalyticIk {
-            a2_mm: arm.links()[2].a_mm,
-            d4_mm: arm.links()[3].d_mm,
-            prefix_inverse: arm.prefix.inverse(),
-            suffix_inverse: arm.suffix.inverse(),
+            links: *arm.links(),
         })
     }
 
     /// All eight solutions for the tool pose `target` (world), in the order of
     /// [`Label::ALL`], each flagged within or outside the limits.
+    ///
+    /// `arm` must have the DH links the solver was built from; its base, shoulder,
+    /// flange and tool may differ (e.g. [`SerialArm::with_tool`]).
     ///
     /// `previous_rad` (user joints) resolves the singular cases: on the joint-1
     /// axis joint 1 is kept, at the wrist singularity joint 4 is kept.
@@ -404,10 +404,16 @@ impl AnalyticIk {
         previous_rad: &JointVector,
     ) -> Result<[IkCandidate; 8], IkError> {
         check_inputs(target, previous_rad)?;
-        let frame = self
-            .prefix_inverse
+        if arm.links() != &self.links {
+            return Err(IkError::WrongArm);
+        }
+        // Base, shoulder, flange and tool are read from `arm` on every call, so one
+        // solver serves the arm with any tool or mounting.
+        let frame = arm
+            .prefix
+            .inverse()
             .compose(&Frame::from_pose(target))
-            .compose(&self.suffix_inverse);
+            .compose(&arm.suffix.inverse());
         self.solve_wrist_frame(arm, &frame, previous_rad)
     }
 
@@ -432,7 +438,7 @@ impl AnalyticIk {
         wrist: &Frame,
         previous_rad: &JointVector,
     ) -> Result<[IkCandidate; 8], IkError> {
-        let (a2, d4) = (self.a2_mm, self.d4_mm);
+        let (a2, d4) = (self.links[2].a_mm, self.links[3].d_mm);
         let p = wrist.translation;
         let distance = p.norm();
         let (min_mm, max_mm) = ((d4 - a2).abs(), d4 + a2);

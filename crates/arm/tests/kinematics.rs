@@ -379,3 +379,23 @@ proptest! {
         prop_assert!((wrap_angle(t_b - t_f).abs() - PI).abs() < 1e-12);
     }
 }
+
+#[test]
+fn one_solver_serves_any_tool_but_refuses_another_chain() {
+    // Protects the solver/arm pairing: tools and mountings are read per call, other DH links are refused.
+    let (arm, ik) = a465();
+    let tool = WorldCoordinates::from_array([139.0, 0.0, 0.0, 0.0, 0.0, 0.0]).to_pose();
+    let sander = arm.with_tool(tool);
+    let q = JointVector::from([0.3, 0.4, -1.0, 0.5, 0.7, -0.3]);
+    let s = ik
+        .solve(&sander, &forward_kinematics(&sander, &q), Stance::FREE, &q)
+        .unwrap();
+    assert!(joint_distance_squared(&s.joints_rad, &q) < 1e-18);
+    let mut d = arm::model::a465_description();
+    d.links[2].a_mm = 300.0;
+    let other = SerialArm::new(d).unwrap();
+    let e = ik
+        .solve(&other, &forward_kinematics(&other, &q), Stance::FREE, &q)
+        .unwrap_err();
+    assert_eq!(e, IkError::WrongArm);
+}
