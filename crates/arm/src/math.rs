@@ -80,12 +80,17 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         r = 0.0;
     }
     let (s, c) = (kernel_sin(r), kernel_cos(r));
-    match (k as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    // Quadrant q = k mod 4 maps (sin r, cos r) to (s, c), (c, −s), (−s, −c), (−c, s).
+    // Done with bit selects and sign flips: joint angles fall in random quadrants,
+    // and a mispredicted branch per angle costs more than the kernels.
+    let q = k as i64 as u64;
+    let odd = (q & 1).wrapping_neg();
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let u = (sb & !odd) | (cb & odd);
+    let v = (cb & !odd) | (sb & odd);
+    let sin_sign = ((q >> 1) & 1) << 63;
+    let cos_sign = ((q.wrapping_add(1) >> 1) & 1) << 63;
+    (f64::from_bits(u ^ sin_sign), f64::from_bits(v ^ cos_sign))
 }
 
 /// atan(k/16) for k = 0..=16, each the double nearest the exact value.
