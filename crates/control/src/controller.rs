@@ -298,7 +298,7 @@ impl Controller {
         for (axis, k_t) in AXES.iter().zip(settings.k_t) {
             positive(&format!("K_t ({axis} axis)"), k_t, " N/mm")?;
         }
-        if !(settings.max_offset_mm > 0.0) {
+        if settings.max_offset_mm.is_nan() || settings.max_offset_mm <= 0.0 {
             return Err(GainError::new(
                 "max_offset_mm",
                 settings.max_offset_mm,
@@ -310,11 +310,12 @@ impl Controller {
         settings.setpoint.validate()?;
         settings.tool_gravity.validate()?;
         settings.safe_stop.validate()?;
-        let mut laws = [DiscreteForceLaw::new(&settings.force_law[0], period, 1.0, "x")?; 3];
-        for i in 0..3 {
+        // Each law clips at the largest offset times its axis's K_t (N).
+        let law = |i: usize| {
             let limit = settings.max_offset_mm * settings.k_t[i];
-            laws[i] = DiscreteForceLaw::new(&settings.force_law[i], period, limit, AXES[i])?;
-        }
+            DiscreteForceLaw::new(&settings.force_law[i], period, limit, AXES[i])
+        };
+        let laws = [law(0)?, law(1)?, law(2)?];
         let pd = JointPd::new(settings.joint_pd, arm, period)?;
         let ik = AnalyticIk::new(arm)?;
         Ok(Self {
@@ -571,6 +572,7 @@ impl Controller {
 
     fn begin_safe_stop(&mut self, reason: StopReason, time_s: f64, measured: &JointVector) {
         self.setpoints_rad = *measured;
+        self.pd.rebase();
         self.safe_stop = Some(SafeStopState {
             reason,
             began_time_s: time_s,

@@ -40,7 +40,7 @@ use crate::error::{GainError, positive};
 /// MATLAB's `butter` and of Simulink's Analog Filter Design block. The result has
 /// the unit of `f_p`. Returns NaN unless `k_p_db < 0` and `order ≥ 1`.
 pub fn butterworth_cutoff(f_p: f64, k_p_db: f64, order: u32) -> f64 {
-    if !(k_p_db < 0.0) || order == 0 {
+    if k_p_db.is_nan() || k_p_db >= 0.0 || order == 0 {
         return f64::NAN;
     }
     let excess = 10f64.powf(-k_p_db / 10.0) - 1.0;

@@ -266,7 +266,7 @@ impl DiscreteForceLaw {
     /// and the resulting ω_c above 0 and below the Nyquist frequency.
     pub fn new(law: &ForceLaw, period_s: f64, limit_n: f64, axis: &str) -> Result<Self, GainError> {
         positive("period", period_s, " s")?;
-        if !(limit_n > 0.0) {
+        if limit_n.is_nan() || limit_n <= 0.0 {
             return Err(GainError::new(
                 format!("force law limit ({axis} axis)"),
                 limit_n,
@@ -640,5 +640,32 @@ mod tests {
         .unwrap_err();
         assert!(e.to_string().starts_with("KP_f (y axis) is NaN"), "{e}");
         assert!(DiscreteForceLaw::new(&ForceLaw::Fo { tau_s: 1.0 }, T, 0.0, "x").is_err());
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn integrators_stay_bounded_for_any_error_sequence(
+            kp in 0.0..2.0f64,
+            ki in 0.01..5.0f64,
+            tau in 0.01..5.0f64,
+            limit in 0.5..100.0f64,
+            errors in proptest::collection::vec(-500.0..500.0f64, 1..400),
+        ) {
+            // Protects anti-windup as a property: whatever the error sequence, the
+            // output stays within ±limit and the integral term within ±limit.
+            for law in [ForceLaw::Pi { kp_f: kp, ki_f: ki }, ForceLaw::Fopi { kp_f: kp, ki_f: ki, tau_s: tau }] {
+                let mut d = DiscreteForceLaw::new(&law, T, limit, "z").unwrap();
+                for e in &errors {
+                    let u = d.step(*e);
+                    proptest::prop_assert!(u.abs() <= limit);
+                    let integral = match d {
+                        DiscreteForceLaw::Pi(p) => p.integral(),
+                        DiscreteForceLaw::Fopi(f) => f.integral(),
+                        _ => unreachable!(),
+                    };
+                    proptest::prop_assert!((ki * integral).abs() <= limit * (1.0 + 1e-12));
+                }
+            }
+        }
     }
 }

@@ -154,6 +154,13 @@ impl JointPd {
         self.rate_deg_s = [0.0; JOINT_COUNT];
     }
 
+    /// Re-seeds the derivative's difference at the next sample while keeping the
+    /// filtered rate: a set-point that jumps (the safe stop freezing the joints
+    /// where they are) then gives no derivative kick, and the damping carries on.
+    pub fn rebase(&mut self) {
+        self.primed = false;
+    }
+
     /// Volts for set-points `setpoint_rad` and measured joints `joints_rad` (user
     /// joint angles, rad; converted to degrees for Eq. 3.1).
     #[inline]
@@ -211,13 +218,9 @@ mod tests {
         let sp = q.add_scalar(0.1f64.to_radians());
         let out = s.step(&sp, &q);
         let expected = [0.75, 0.75, -0.75, -0.75, -0.75, -0.75];
-        for i in 0..JOINT_COUNT {
-            assert!(
-                (out.volts[i] - expected[i]).abs() < 1e-12,
-                "joint {}: {}",
-                i + 1,
-                out.volts[i]
-            );
+        for (i, want) in expected.iter().enumerate() {
+            let got = out.volts[i];
+            assert!((got - want).abs() < 1e-12, "joint {}: {got}", i + 1);
             assert!(!out.saturated[i]);
         }
     }
@@ -253,9 +256,9 @@ mod tests {
                 let q = JointVector::repeat((10.0 * k as f64 * T).to_radians());
                 last = s.step(&sp, &q).volts;
             }
-            for i in 0..JOINT_COUNT {
+            for (i, motor_volts) in last.iter().enumerate() {
                 // Joint volts −KD_p·10 °/s = −0.2 V, motor volts with the gear sign.
-                let joint_volts = last[i] * s.polarity()[i];
+                let joint_volts = motor_volts * s.polarity()[i];
                 assert!(
                     (joint_volts + 0.2).abs() < 1e-6,
                     "{mode:?} joint {}: {joint_volts}",
@@ -277,6 +280,17 @@ mod tests {
     }
 
     #[test]
+    fn a_rebased_setpoint_jump_gives_no_kick() {
+        // Protects rebase: after it, a set-point step gives the proportional volts only.
+        let mut s = pd(JointPdGains::uniform(1.0, 1.0));
+        let q = JointVector::zeros();
+        s.step(&q, &q);
+        s.rebase();
+        let out = s.step(&JointVector::repeat(1f64.to_radians()), &q);
+        assert!((out.volts[0] - 1.0).abs() < 1e-12, "{}", out.volts[0]);
+    }
+
+    #[test]
     fn gains_are_validated() {
         // Protects validation: negative or NaN gains and a filter at Nyquist are refused.
         let arm = SerialArm::crs_a465();
@@ -294,5 +308,25 @@ mod tests {
                 .to_string()
                 .contains("Nyquist")
         );
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn volts_are_bounded_and_push_towards_the_setpoint(
+            error_deg in -30.0..30.0f64,
+            q in -1.5..1.5f64,
+            kp in 0.0..20.0f64,
+        ) {
+            // Protects saturation and sign as a property: any first-sample error gives
+            // |V| ≤ 10 V and joint volts (motor volts × gear sign) of the error's sign.
+            let mut s = pd(JointPdGains::uniform(kp, 0.02));
+            let joints = JointVector::repeat(q);
+            let out = s.step(&joints.add_scalar(error_deg.to_radians()), &joints);
+            for (i, v) in out.volts.iter().enumerate() {
+                proptest::prop_assert!(v.abs() <= hw::MAX_MOTOR_VOLTAGE);
+                let joint_volts = v * s.polarity()[i];
+                proptest::prop_assert!(joint_volts * error_deg >= 0.0);
+            }
+        }
     }
 }

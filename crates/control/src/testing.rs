@@ -135,8 +135,8 @@ impl<S: FnMut(f64, &Frame) -> Wrench> Clock for FakeRig<S> {
         let dt = time_s - self.now_s;
         if dt > 0.0 {
             if let ArmCommand::Voltage(v) = self.command {
-                for i in 0..6 {
-                    self.joints_rad[i] += dt * self.rad_s_per_volt * self.polarity[i] * v[i];
+                for (i, volts) in v.iter().enumerate() {
+                    self.joints_rad[i] += dt * self.rad_s_per_volt * self.polarity[i] * volts;
                 }
             }
             self.now_s = time_s;
