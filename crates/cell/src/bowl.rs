@@ -1,0 +1,202 @@
+//! Surface queries on a bowl — closest point, signed distance, outward normal, wood
+//! properties — behind one trait so the contact models work on the nominal bowl the
+//! controller knows and on the true bowl the simulator uses alike.
+//!
+//! All per-point queries take and return *bowl-frame* coordinates (origin at the centre
+//! of the inside bottom, z up the axis; mm), allocate nothing, and are meant to be called
+//! for every pad point at every physics step. [`BowlSurface::world_from_bowl`] places
+//! the bowl in the world (an [`arm::Pose`]); world-frame helpers transform once.
+
+use arm::Pose;
+use nalgebra::{Point3, Vector3};
+
+use crate::error::CellError;
+use crate::profile::{BowlDimensions, BowlProfile, ProfileSegment};
+use crate::wood::WoodProperties;
+
+/// The result of one surface query at a point, in the bowl frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceSample {
+    /// Signed distance to the surface, mm: positive in the air (inside the bowl's
+    /// cavity), negative in the wood.
+    pub signed_distance: f64,
+    /// Outward unit normal (pointing from the wood into the air) at the closest point.
+    pub normal: Vector3<f64>,
+    /// The closest surface point, mm, bowl frame.
+    pub closest: Point3<f64>,
+    /// Which piece of the nominal profile the point maps onto.
+    pub segment: ProfileSegment,
+    /// Ellipse parameter `t ∈ [0, π/2]` of the (nominal-profile) foot point on the wall,
+    /// 0 on the flat and π/2 on the rim pieces; with the foot's radius it locates the
+    /// point along the meridian (see [`crate::removal`]).
+    pub wall_parameter: f64,
+    /// Radius of the nominal-profile foot point, mm (equals the closest point's radius
+    /// on the nominal bowl).
+    pub foot_radius: f64,
+}
+
+/// A bowl's surface, queried in its own frame.
+pub trait BowlSurface {
+    /// Signed distance, normal and closest point at `p` (bowl frame, mm). The fast query
+    /// used by the contact models; its accuracy is documented by each implementation.
+    fn query(&self, p: &Point3<f64>) -> SurfaceSample;
+
+    /// The query at `p` if the point may lie within `band` mm of the surface on the air
+    /// side or anywhere in the wood (signed distance < `band`); `None` when it is surely
+    /// farther out. Contact models call this so out-of-contact points cost less.
+    #[inline]
+    fn query_within(&self, p: &Point3<f64>, band: f64) -> Option<SurfaceSample> {
+        let s = self.query(p);
+        (s.signed_distance < band).then_some(s)
+    }
+
+    /// Wood properties (stiffness, friction, Preston coefficient) at a surface point
+    /// (bowl frame, mm).
+    fn wood_at(&self, p: &Point3<f64>) -> WoodProperties;
+
+    /// Pose of the bowl frame in the world (translation in mm).
+    fn world_from_bowl(&self) -> &Pose;
+
+    /// The profile (of the true dimensions, for a true bowl) used for meridian
+    /// coordinates and removal-grid areas.
+    fn profile(&self) -> &BowlProfile;
+
+    /// Arc length along the inner surface from the centre to the rim, mm:
+    /// `a + ∫₀^{π/2} √(A² cos²t + H² sin²t) dt`.
+    fn meridian_length(&self) -> f64 {
+        meridian_of(self.profile(), ProfileSegment::RimTop, 0.0, 0.0)
+    }
+
+    /// The query at a world-frame point; the result's vectors and points are returned in
+    /// the world frame.
+    fn query_world(&self, p_world: &Point3<f64>) -> SurfaceSample {
+        let t = self.world_from_bowl();
+        let mut s = self.query(&t.inverse_transform_point(p_world));
+        s.normal = t.transform_vector(&s.normal);
+        s.closest = t.transform_point(&s.closest);
+        s
+    }
+}
+
+/// Meridian arc length at a profile point: `r` on the flat, `a + L(t)` on the wall,
+/// where `L(t)` is the ellipse arc length from the flat's edge, and the full inner
+/// length on the rim pieces. The ellipse arc length uses 8-point Gauss–Legendre
+/// quadrature (error < 1e-6 mm for the bowls of interest).
+pub(crate) fn meridian_of(p: &BowlProfile, seg: ProfileSegment, r: f64, t: f64) -> f64 {
+    match seg {
+        ProfileSegment::Flat => r,
+        ProfileSegment::Wall => p.flat_radius() + ellipse_arc(p, t),
+        ProfileSegment::RimTop | ProfileSegment::OuterWall => {
+            p.flat_radius() + ellipse_arc(p, std::f64::consts::FRAC_PI_2)
+        }
+    }
+}
+
+/// Ellipse arc length from t = 0 to `t`, mm (Gauss–Legendre, 8 points).
+fn ellipse_arc(p: &BowlProfile, t: f64) -> f64 {
+    const X: [f64; 4] = [0.183_434_642_495_649_8, 0.525_532_409_916_329, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
+    const W: [f64; 4] = [0.362_683_783_378_362, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
+    let (a, h) = (p.wall_semi_axis(), p.depth());
+    let half = 0.5 * t;
+    let mut sum = 0.0;
+    for i in 0..4 {
+        for sgn in [-1.0, 1.0] {
+            let x = half + sgn * half * X[i];
+            let (s, c) = x.sin_cos();
+            sum += W[i] * (a * a * c * c + h * h * s * s).sqrt();
+        }
+    }
+    sum * half
+}
+
+/// The nominal bowl: an exact solid of revolution with uniform wood — what the
+/// controller knows (DESIGN §5).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NominalBowl {
+    profile: BowlProfile,
+    world_from_bowl: Pose,
+    wood: WoodProperties,
+}
+
+impl NominalBowl {
+    /// A nominal bowl of the given dimensions placed at `world_from_bowl`, with the
+    /// mean wood properties of [`WoodProperties::MEAN`].
+    pub fn new(dims: BowlDimensions, world_from_bowl: Pose) -> Result<Self, CellError> {
+        Ok(Self {
+            profile: BowlProfile::new(dims)?,
+            world_from_bowl,
+            wood: WoodProperties::MEAN,
+        })
+    }
+
+    /// The same bowl with uniform wood properties `wood`.
+    pub fn with_wood(mut self, wood: WoodProperties) -> Self {
+        self.wood = wood;
+        self
+    }
+}
+
+impl BowlSurface for NominalBowl {
+    /// Exact (see [`BowlProfile::closest`]).
+    #[inline]
+    fn query(&self, p: &Point3<f64>) -> SurfaceSample {
+        let r = p.x.hypot(p.y);
+        let (cth, sth) = if r > 1e-12 { (p.x / r, p.y / r) } else { (1.0, 0.0) };
+        let f = self.profile.closest(r, p.z);
+        SurfaceSample {
+            signed_distance: f.signed_distance,
+            normal: Vector3::new(f.normal_r * cth, f.normal_r * sth, f.normal_z),
+            closest: Point3::new(f.r * cth, f.r * sth, f.z),
+            segment: f.segment,
+            wall_parameter: f.wall_parameter,
+            foot_radius: f.r,
+        }
+    }
+
+    fn wood_at(&self, _p: &Point3<f64>) -> WoodProperties {
+        self.wood
+    }
+
+    fn world_from_bowl(&self) -> &Pose {
+        &self.world_from_bowl
+    }
+
+    fn profile(&self) -> &BowlProfile {
+        &self.profile
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    /// Property: world-frame queries equal bowl-frame queries moved by the placement.
+    #[test]
+    fn world_queries_follow_the_placement() {
+        let place = Pose::from_parts(
+            Translation3::new(500.0, -20.0, 100.0),
+            UnitQuaternion::from_euler_angles(0.1, -0.05, 0.7),
+        );
+        let b = NominalBowl::new(BowlDimensions::NOMINAL, place).unwrap();
+        let local = Point3::new(60.0, 30.0, 20.0);
+        let s0 = b.query(&local);
+        let s1 = b.query_world(&place.transform_point(&local));
+        assert_relative_eq!(s0.signed_distance, s1.signed_distance, epsilon = 1e-9);
+        assert_relative_eq!(place.transform_vector(&s0.normal), s1.normal, epsilon = 1e-9);
+    }
+
+    /// Property: the meridian length of a circular-wall bowl is a + πA/2.
+    #[test]
+    fn meridian_length_of_a_circular_wall() {
+        let d = BowlDimensions::new(300.0, 100.0, 100.0).unwrap();
+        let b = NominalBowl::new(d, Pose::identity()).unwrap();
+        assert_relative_eq!(b.meridian_length(), 50.0 + std::f64::consts::PI * 50.0, epsilon = 1e-6);
+        let d = BowlDimensions::NOMINAL;
+        let b = NominalBowl::new(d, Pose::identity()).unwrap();
+        // Between the quarter circles of radius 148 and 149.
+        let l = b.meridian_length() - 36.0;
+        assert!(l > 148.0 * std::f64::consts::FRAC_PI_2 && l < 149.0 * std::f64::consts::FRAC_PI_2);
+    }
+}

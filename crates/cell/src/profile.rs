@@ -1,0 +1,465 @@
+//! The bowl's meridian profile: a flat disc at the bottom joined to a quarter-ellipse
+//! wall (thesis Fig. 3.12), closed by the rim's top face and the outer wall, and the
+//! exact 2-D closest point and signed distance to it.
+//!
+//! Frame: the bowl frame has its origin at the centre of the inside bottom (the
+//! flat's centre), z up along the bowl's axis. The profile lives in the meridian
+//! half-plane `(r, z)`, `r ≥ 0`. With `a = d_f/2` (flat radius), `R = D/2` (rim
+//! radius), `A = R − a` and depth `H`, the inner surface is
+//!
+//! ```text
+//! z(r) = 0                                   for 0 ≤ r ≤ a         (flat)
+//! z(r) = H − H·√(1 − ((r − a)/A)²)           for a ≤ r ≤ R         (wall)
+//! r(z) = a + A·√(1 − ((H − z)/H)²)           for 0 ≤ z ≤ H
+//! ```
+//!
+//! i.e. the wall is the quadrant of the ellipse centred at `(a, H)` with semi-axes `A`
+//! (radial) and `H` (axial): horizontal tangent where it meets the flat, vertical at
+//! the rim. The solid wood lies below the inner surface, inside the outer radius
+//! `R + w` (w = rim width) and below the rim plane `z = H`; everything else is air.
+//! The signed distance is positive in the air (inside the bowl), negative in the wood.
+//! Units: mm.
+
+use crate::error::{CellError, finite, in_range, positive};
+
+/// Rim width (wall thickness at the rim) used unless set, mm.
+pub const DEFAULT_RIM_WIDTH: f64 = 12.0;
+
+/// The dimensions that define a bowl (thesis Fig. 3.12), mm.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BowlDimensions {
+    /// Inside diameter at the rim `D`, mm (thesis: 370 ± 8).
+    pub rim_diameter: f64,
+    /// Inside depth `H` from the flat to the rim plane, mm (thesis: 148 ± 5).
+    pub depth: f64,
+    /// Diameter of the flat at the bottom `d_f`, mm (thesis: 72 ± 3).
+    pub flat_diameter: f64,
+    /// Radial width of the rim's top face (the wall thickness there), mm.
+    pub rim_width: f64,
+}
+
+impl BowlDimensions {
+    /// The thesis's nominal bowl: D = 370 mm, H = 148 mm, d_f = 72 mm.
+    pub const NOMINAL: Self = Self {
+        rim_diameter: 370.0,
+        depth: 148.0,
+        flat_diameter: 72.0,
+        rim_width: DEFAULT_RIM_WIDTH,
+    };
+
+    /// Tolerances the thesis gives on (D, H, d_f), mm.
+    pub const THESIS_TOLERANCES: (f64, f64, f64) = (8.0, 5.0, 3.0);
+
+    /// Validated dimensions with the default rim width.
+    ///
+    /// Errors name the value and the allowed range: rim diameter in (0, 5000] mm,
+    /// depth in (0, 2000] mm, flat diameter in [0, rim diameter) mm, all finite.
+    pub fn new(rim_diameter: f64, depth: f64, flat_diameter: f64) -> Result<Self, CellError> {
+        Self {
+            rim_diameter,
+            depth,
+            flat_diameter,
+            rim_width: DEFAULT_RIM_WIDTH,
+        }
+        .validated()
+    }
+
+    /// The same dimensions with another rim width (must be > 0 mm).
+    pub fn with_rim_width(self, rim_width: f64) -> Result<Self, CellError> {
+        Self { rim_width, ..self }.validated()
+    }
+
+    /// Checks every field; returns the dimensions unchanged when they are valid.
+    pub fn validated(self) -> Result<Self, CellError> {
+        finite("rim diameter (mm)", self.rim_diameter)?;
+        finite("depth (mm)", self.depth)?;
+        finite("flat diameter (mm)", self.flat_diameter)?;
+        in_range("rim diameter (mm)", self.rim_diameter, f64::MIN_POSITIVE, 5000.0, "mm")?;
+        in_range("depth (mm)", self.depth, f64::MIN_POSITIVE, 2000.0, "mm")?;
+        if self.flat_diameter < 0.0 {
+            return Err(CellError::OutOfRange {
+                name: "flat diameter (mm)",
+                value: self.flat_diameter,
+                allowed: format!("in [0, {}) mm", self.rim_diameter),
+            });
+        }
+        if self.flat_diameter >= self.rim_diameter {
+            return Err(CellError::FlatWiderThanRim {
+                flat_diameter: self.flat_diameter,
+                rim_diameter: self.rim_diameter,
+            });
+        }
+        positive("rim width (mm)", self.rim_width, "mm")?;
+        Ok(self)
+    }
+}
+
+impl Default for BowlDimensions {
+    fn default() -> Self {
+        Self::NOMINAL
+    }
+}
+
+/// Which piece of the profile a closest point lies on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ProfileSegment {
+    /// The flat disc at the bottom, `z = 0`, `r ≤ a`.
+    Flat,
+    /// The quarter-ellipse inner wall.
+    Wall,
+    /// The rim's top face, `z = H`, `R ≤ r ≤ R + w`.
+    RimTop,
+    /// The outer wall, `r = R + w`, `z ≤ H` (modelled as a cylinder).
+    OuterWall,
+}
+
+/// The closest point of the profile to a point of the meridian half-plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProfileFoot {
+    /// Radius of the closest point, mm.
+    pub r: f64,
+    /// Height of the closest point, mm.
+    pub z: f64,
+    /// Radial component of the outward (wood → air) unit normal there.
+    pub normal_r: f64,
+    /// Axial component of the outward (wood → air) unit normal there.
+    pub normal_z: f64,
+    /// Signed distance of the query point, mm: positive in the air, negative in the wood.
+    pub signed_distance: f64,
+    /// The piece the closest point lies on.
+    pub segment: ProfileSegment,
+    /// Ellipse parameter `t ∈ [0, π/2]` of the closest point on the wall
+    /// (`(r, z) = (a + A sin t, H − H cos t)`); 0 on the flat, π/2 on the rim pieces.
+    pub wall_parameter: f64,
+}
+
+/// The meridian profile of a bowl, with precomputed constants for fast queries.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BowlProfile {
+    dims: BowlDimensions,
+    /// Flat radius `a`, mm.
+    a: f64,
+    /// Rim radius `R`, mm.
+    rim: f64,
+    /// Radial semi-axis of the wall `A = R − a`, mm.
+    semi_r: f64,
+    /// Depth `H`, mm (axial semi-axis).
+    depth: f64,
+    /// Outer radius `R + w`, mm.
+    outer: f64,
+}
+
+impl BowlProfile {
+    /// The profile of validated dimensions.
+    pub fn new(dims: BowlDimensions) -> Result<Self, CellError> {
+        let dims = dims.validated()?;
+        let a = 0.5 * dims.flat_diameter;
+        let rim = 0.5 * dims.rim_diameter;
+        Ok(Self {
+            dims,
+            a,
+            rim,
+            semi_r: rim - a,
+            depth: dims.depth,
+            outer: rim + dims.rim_width,
+        })
+    }
+
+    /// The dimensions this profile was built from.
+    pub fn dimensions(&self) -> &BowlDimensions {
+        &self.dims
+    }
+
+    /// Flat radius `a = d_f/2`, mm.
+    pub fn flat_radius(&self) -> f64 {
+        self.a
+    }
+
+    /// Rim radius `R = D/2`, mm.
+    pub fn rim_radius(&self) -> f64 {
+        self.rim
+    }
+
+    /// Depth `H`, mm.
+    pub fn depth(&self) -> f64 {
+        self.depth
+    }
+
+    /// Outer radius at the rim `R + w`, mm.
+    pub fn outer_radius(&self) -> f64 {
+        self.outer
+    }
+
+    /// Radial semi-axis of the wall ellipse `A = R − a`, mm.
+    pub fn wall_semi_axis(&self) -> f64 {
+        self.semi_r
+    }
+
+    /// Height of the inner surface at radius `r`, mm: `z(r)` of the module docs, or
+    /// `None` when `r` is outside `[0, R]` or not finite.
+    pub fn height_at_radius(&self, r: f64) -> Option<f64> {
+        if !(0.0..=self.rim).contains(&r) {
+            return None;
+        }
+        Some(self.inner_height(r))
+    }
+
+    /// Radius of the inner wall at height `z`, mm: `r(z)` of the module docs, or `None`
+    /// when `z` is outside `[0, H]` or not finite. At `z = 0` this is the flat's edge.
+    pub fn radius_at_height(&self, z: f64) -> Option<f64> {
+        if !(0.0..=self.depth).contains(&z) {
+            return None;
+        }
+        let v = (self.depth - z) / self.depth;
+        Some(self.a + self.semi_r * (1.0 - v * v).max(0.0).sqrt())
+    }
+
+    /// Inner-surface height for `0 ≤ r ≤ R` (no range check).
+    #[inline]
+    fn inner_height(&self, r: f64) -> f64 {
+        if r <= self.a {
+            0.0
+        } else {
+            let u = ((r - self.a) / self.semi_r).min(1.0);
+            self.depth - self.depth * (1.0 - u * u).max(0.0).sqrt()
+        }
+    }
+
+    /// Point on the wall at ellipse parameter `t ∈ [0, π/2]`, `(r, z)` in mm.
+    pub fn wall_point(&self, t: f64) -> (f64, f64) {
+        let (s, c) = t.sin_cos();
+        (self.a + self.semi_r * s, self.depth - self.depth * c)
+    }
+
+    /// True when `(r, z)` lies in the air (inside the bowl's cavity or outside the solid).
+    #[inline]
+    pub fn is_air(&self, r: f64, z: f64) -> bool {
+        if z > self.depth || r > self.outer {
+            true
+        } else if r > self.rim {
+            false
+        } else {
+            z > self.inner_height(r)
+        }
+    }
+
+    /// Closest point of the profile to `(r, z)` (r ≥ 0), with the outward normal and the
+    /// signed distance. Exact (to ~1e-12 mm) for every point on the wood side and for
+    /// points in the air closer to the wall than its smallest radius of curvature
+    /// `min(A², H²)/max(A, H)`; allocation-free, no trigonometric calls.
+    ///
+    /// Method: the distance to each of the four pieces, minimum taken. The flat, rim top
+    /// and outer wall are segments; the wall's foot point is found by Newton's method on
+    /// `(P(t) − q)·P'(t) = 0`, started from the scaled-radial guess
+    /// `(sin t, cos t) ∝ ((r − a)/A, (H − z)/H)` (exact for a circle), with (sin t, cos t)
+    /// updated by rotation so no trigonometry is needed.
+    pub fn closest(&self, r: f64, z: f64) -> ProfileFoot {
+        let air = self.is_air(r, z);
+        // Flat segment z = 0, 0 ≤ r ≤ a.
+        let fr = r.min(self.a);
+        let mut best_d2 = (r - fr) * (r - fr) + z * z;
+        let mut best = (fr, 0.0, 0.0, 1.0, ProfileSegment::Flat, 0.0);
+        // Wall ellipse.
+        let (wr, wz, wnr, wnz, wt) = self.closest_on_wall(r, z);
+        let d2 = (r - wr) * (r - wr) + (z - wz) * (z - wz);
+        if d2 < best_d2 {
+            best_d2 = d2;
+            best = (wr, wz, wnr, wnz, ProfileSegment::Wall, wt);
+        }
+        // Rim top z = H, R ≤ r ≤ R + w.
+        let tr = r.clamp(self.rim, self.outer);
+        let d2 = (r - tr) * (r - tr) + (z - self.depth) * (z - self.depth);
+        if d2 < best_d2 {
+            best_d2 = d2;
+            best = (tr, self.depth, 0.0, 1.0, ProfileSegment::RimTop, std::f64::consts::FRAC_PI_2);
+        }
+        // Outer wall r = R + w, z ≤ H.
+        let oz = z.min(self.depth);
+        let d2 = (r - self.outer) * (r - self.outer) + (z - oz) * (z - oz);
+        if d2 < best_d2 {
+            best_d2 = d2;
+            best = (self.outer, oz, 1.0, 0.0, ProfileSegment::OuterWall, std::f64::consts::FRAC_PI_2);
+        }
+        let d = best_d2.sqrt();
+        let (pr, pz, mut nr, mut nz, segment, t) = best;
+        // Off the piece's interior (at a corner) the normal is the direction to the point.
+        if d > 1e-9 {
+            let (dr, dz) = ((r - pr) / d, (z - pz) / d);
+            let sign = if air { 1.0 } else { -1.0 };
+            if (dr * nr + dz * nz) * sign < 1.0 - 1e-9 {
+                nr = sign * dr;
+                nz = sign * dz;
+            }
+        }
+        ProfileFoot {
+            r: pr,
+            z: pz,
+            normal_r: nr,
+            normal_z: nz,
+            signed_distance: if air { d } else { -d },
+            segment,
+            wall_parameter: t,
+        }
+    }
+
+    /// Foot point on the wall quadrant and its outward normal: `(r, z, n_r, n_z, t)`.
+    #[inline]
+    fn closest_on_wall(&self, r: f64, z: f64) -> (f64, f64, f64, f64, f64) {
+        let (ea, eh) = (self.semi_r, self.depth);
+        let u = r - self.a;
+        let w = z - self.depth;
+        // Initial guess (sin t, cos t) from the scaled coordinates, clamped to the quadrant.
+        let mut s = (u / ea).max(0.0);
+        let mut c = (-w / eh).max(0.0);
+        let n = s.hypot(c);
+        if n > 1e-300 {
+            s /= n;
+            c /= n;
+        } else {
+            s = std::f64::consts::FRAC_1_SQRT_2;
+            c = s;
+        }
+        for _ in 0..12 {
+            let (pu, pw) = (ea * s, -eh * c);
+            let (du, dw) = (pu - u, pw - w);
+            let (tu, tw) = (ea * c, eh * s);
+            let g1 = du * tu + dw * tw;
+            let tt = tu * tu + tw * tw;
+            let mut g2 = tt + du * (-pu) + dw * (-pw);
+            if g2 <= 0.1 * tt {
+                g2 = tt;
+            }
+            let dt = (-g1 / g2).clamp(-0.5, 0.5);
+            // Rotate (s, c) by dt; cos/sin of the small step by Taylor series.
+            let dt2 = dt * dt;
+            let sd = dt * (1.0 - dt2 / 6.0 * (1.0 - dt2 / 20.0 * (1.0 - dt2 / 42.0)));
+            let cd = 1.0 - dt2 / 2.0 * (1.0 - dt2 / 12.0 * (1.0 - dt2 / 30.0));
+            let (ns, nc) = (s * cd + c * sd, c * cd - s * sd);
+            let (ns, nc) = if ns < 0.0 {
+                (0.0, 1.0)
+            } else if nc < 0.0 {
+                (1.0, 0.0)
+            } else {
+                let m = ns.hypot(nc);
+                (ns / m, nc / m)
+            };
+            let moved = (ns - s).abs() + (nc - c).abs();
+            s = ns;
+            c = nc;
+            if moved < 1e-13 {
+                break;
+            }
+        }
+        let (pr, pz) = (self.a + ea * s, self.depth - eh * c);
+        // Outward normal of the inner surface (into the cavity): −∇ of the ellipse's
+        // implicit function, i.e. −(u/A², w/H²) normalised.
+        let (gr, gz) = (-(ea * s) / (ea * ea), (eh * c) / (eh * eh));
+        let gn = gr.hypot(gz);
+        let t = s.atan2(c);
+        (pr, pz, gr / gn, gz / gn, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use proptest::prelude::*;
+
+    fn nominal() -> BowlProfile {
+        BowlProfile::new(BowlDimensions::NOMINAL).unwrap()
+    }
+
+    /// Property: the profile meets the flat with a horizontal tangent and the rim with a
+    /// vertical one, at the dimensions given.
+    #[test]
+    fn profile_shape_matches_dimensions() {
+        let p = nominal();
+        assert_eq!(p.height_at_radius(0.0), Some(0.0));
+        assert_eq!(p.height_at_radius(36.0), Some(0.0));
+        assert_relative_eq!(p.height_at_radius(185.0).unwrap(), 148.0, epsilon = 1e-12);
+        assert_relative_eq!(p.radius_at_height(148.0).unwrap(), 185.0, epsilon = 1e-12);
+        assert_relative_eq!(p.radius_at_height(0.0).unwrap(), 36.0, epsilon = 1e-12);
+        // Slope near the flat edge → 0, near the rim → ∞.
+        let h = 1e-6;
+        let slope0 = (p.height_at_radius(36.0 + h).unwrap() - 0.0) / h;
+        assert!(slope0 < 1e-2);
+        let slope1 = (148.0 - p.height_at_radius(185.0 - h).unwrap()) / h;
+        assert!(slope1 > 100.0);
+        assert_eq!(p.height_at_radius(200.0), None);
+        assert_eq!(p.radius_at_height(f64::NAN), None);
+        // r(z) and z(r) are inverse.
+        for i in 1..100 {
+            let z = 148.0 * i as f64 / 100.0;
+            let r = p.radius_at_height(z).unwrap();
+            assert_relative_eq!(p.height_at_radius(r).unwrap(), z, epsilon = 1e-9);
+        }
+    }
+
+    /// Property: invalid geometry is rejected, and the message names the value.
+    #[test]
+    fn invalid_geometry_is_rejected_with_a_message() {
+        let e = BowlDimensions::new(370.0, -5.0, 72.0).unwrap_err();
+        let m = e.to_string();
+        assert!(m.contains("depth") && m.contains("-5"), "{m}");
+        let e = BowlDimensions::new(370.0, 148.0, 400.0).unwrap_err();
+        let m = e.to_string();
+        assert!(m.contains("flat diameter = 400") && m.contains("370"), "{m}");
+        let e = BowlDimensions::new(f64::NAN, 148.0, 72.0).unwrap_err();
+        let m = e.to_string();
+        assert!(m.contains("rim diameter") && m.contains("NaN"), "{m}");
+        let e = BowlDimensions::new(370.0, 148.0, -1.0).unwrap_err();
+        assert!(e.to_string().contains("flat diameter"));
+        assert!(BowlDimensions::NOMINAL.with_rim_width(0.0).is_err());
+        assert!(BowlDimensions::new(370.0, 148.0, 0.0).is_ok());
+    }
+
+    /// Brute-force distance to a densely sampled profile (oracle for the tests).
+    fn brute(p: &BowlProfile, r: f64, z: f64) -> f64 {
+        let mut best = f64::INFINITY;
+        let n = 20_000;
+        for i in 0..=n {
+            let f = i as f64 / n as f64;
+            let pts = [
+                (f * p.flat_radius(), 0.0),
+                p.wall_point(f * std::f64::consts::FRAC_PI_2),
+                (p.rim_radius() + f * (p.outer_radius() - p.rim_radius()), p.depth()),
+                (p.outer_radius(), p.depth() - f * 400.0),
+            ];
+            for (pr, pz) in pts {
+                best = best.min((r - pr).hypot(z - pz));
+            }
+        }
+        best
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        /// Property: the closest point lies on the profile, is the closest (vs dense
+        /// sampling), its normal is a unit vector, and the sign says air/wood.
+        #[test]
+        fn closest_point_is_on_profile_and_closest(
+            t in 0.0f64..1.5707963, off in -60.0f64..60.0, along in -1.0f64..1.0
+        ) {
+            let p = nominal();
+            // A point near the surface: a wall point pushed along its normal, or a
+            // point over the flat or the rim.
+            let (wr, wz) = p.wall_point(t);
+            let foot0 = p.closest(wr, wz);
+            let (r, z) = if along < -0.6 {
+                ((along + 1.0) * 90.0, off)
+            } else {
+                ((wr + off * foot0.normal_r).max(0.0), wz + off * foot0.normal_z)
+            };
+            let f = p.closest(r, z);
+            let exact = brute(&p, r, z);
+            prop_assert!((f.signed_distance.abs() - exact).abs() < 1e-2 && f.signed_distance.abs() <= exact + 1e-9,
+                "r {r} z {z}: {} vs {exact}", f.signed_distance);
+            prop_assert!(((r - f.r).hypot(z - f.z) - f.signed_distance.abs()).abs() < 1e-9);
+            prop_assert!((f.normal_r.hypot(f.normal_z) - 1.0).abs() < 1e-9);
+            prop_assert_eq!(f.signed_distance > 0.0, p.is_air(r, z));
+            // The closest point is on the surface: distance zero there.
+            prop_assert!(p.closest(f.r, f.z).signed_distance.abs() < 1e-6);
+        }
+    }
+}

@@ -1,0 +1,309 @@
+//! Material removal by Preston's law, accumulated on a grid over the bowl's inner
+//! surface, and the sanding-quality statistics of thesis §6.3's "objective measure".
+//!
+//! # Model
+//!
+//! Preston: the removal depth rate is `dh/dt = k·p·v` (k: Preston coefficient of the
+//! local wood, mm²/N; p: contact pressure, N/mm²; v: sliding speed, mm/s). A pad point
+//! standing for area `a` removes the volume `ΔV = k·p·v·a·Δt` (mm³) in a step; the grid
+//! spreads it evenly over the cells whose centres lie within the point's patch radius
+//! `√(a/π)` (in surface distance), so volume is conserved exactly and the sparse pad
+//! samples leave no false gaps.
+//!
+//! # Grid
+//!
+//! Cells are indexed by meridian arc length `m` (from the centre along the inner
+//! surface, mm) and azimuth θ in the bowl frame. Row `j` covers `m ∈ [jΔ, (j+1)Δ)`; it
+//! has `max(6, ⌈2πr_j/Δ⌉)` cells in azimuth (r_j: the row's radius), so cells are about
+//! Δ × Δ everywhere — a reduced grid without the pole's crowding. Areas are those of
+//! the (true-dimension) surface of revolution; the out-of-round changes them by < 2 %.
+
+use std::f64::consts::{FRAC_PI_2, TAU};
+
+use crate::bowl::{BowlSurface, meridian_of};
+use crate::error::{CellError, in_range, non_negative};
+use crate::profile::{BowlProfile, ProfileSegment};
+use crate::sander::SanderContact;
+
+/// Samples of the wall's meridian-length table.
+const TABLE: usize = 512;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Row {
+    /// First cell's index in the flat array.
+    start: usize,
+    /// Cells in azimuth.
+    count: usize,
+    /// Meridian coordinate of the row's centre, mm.
+    centre: f64,
+    /// Radius of the surface at the row centre, mm.
+    radius: f64,
+    /// Area of each cell, mm².
+    cell_area: f64,
+}
+
+/// Removal-depth statistics over the inner surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RemovalStats {
+    /// Inner-surface area, mm².
+    pub surface_area: f64,
+    /// Fraction of the inner surface with any removal, 0–1.
+    pub coverage: f64,
+    /// Area-weighted mean removal depth over the covered cells, mm.
+    pub mean_depth: f64,
+    /// Area-weighted standard deviation of the depth over the covered cells, mm.
+    pub depth_std_dev: f64,
+    /// Largest depth, mm.
+    pub max_depth: f64,
+    /// Total removed volume, mm³.
+    pub volume: f64,
+}
+
+/// Removal depth accumulated on a (meridian, azimuth) grid over a bowl's inner surface.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RemovalMap {
+    profile: BowlProfile,
+    cell_size: f64,
+    length: f64,
+    rows: Vec<Row>,
+    depth: Vec<f64>,
+    /// Wall arc length at t = i·(π/2)/(TABLE − 1), from the flat's edge, mm.
+    arc: Vec<f64>,
+}
+
+impl RemovalMap {
+    /// An empty map over `bowl`'s inner surface with cells of about `cell_size` mm
+    /// (0.5–50 mm). Allocates the grid once.
+    pub fn new<S: BowlSurface + ?Sized>(bowl: &S, cell_size: f64) -> Result<Self, CellError> {
+        in_range("removal cell size (mm)", cell_size, 0.5, 50.0, "mm")?;
+        let profile = *bowl.profile();
+        let a = profile.flat_radius();
+        let arc: Vec<f64> = (0..TABLE)
+            .map(|i| meridian_of(&profile, ProfileSegment::Wall, 0.0, FRAC_PI_2 * i as f64 / (TABLE - 1) as f64) - a)
+            .collect();
+        let length = a + arc[TABLE - 1];
+        let n_rows = (length / cell_size).ceil() as usize;
+        let mut rows = Vec::with_capacity(n_rows);
+        let mut start = 0;
+        for j in 0..n_rows {
+            let lo = j as f64 * cell_size;
+            let hi = ((j + 1) as f64 * cell_size).min(length);
+            let centre = 0.5 * (lo + hi);
+            let radius = radius_at_meridian(&profile, &arc, centre);
+            let count = ((TAU * radius / cell_size).ceil() as usize).max(6);
+            // Exact ring area between lo and hi: ∫ 2π r dm, by Simpson's rule.
+            let (r0, r1) = (radius_at_meridian(&profile, &arc, lo), radius_at_meridian(&profile, &arc, hi));
+            let ring = TAU * (hi - lo) * (r0 + 4.0 * radius + r1) / 6.0;
+            rows.push(Row {
+                start,
+                count,
+                centre,
+                radius,
+                cell_area: ring / count as f64,
+            });
+            start += count;
+        }
+        Ok(Self {
+            profile,
+            cell_size,
+            length,
+            rows,
+            depth: vec![0.0; start],
+            arc,
+        })
+    }
+
+    /// Meridian length of the inner surface, mm.
+    pub fn meridian_length(&self) -> f64 {
+        self.length
+    }
+
+    /// Number of cells.
+    pub fn cell_count(&self) -> usize {
+        self.depth.len()
+    }
+
+    /// Clears all removal.
+    pub fn clear(&mut self) {
+        self.depth.iter_mut().for_each(|d| *d = 0.0);
+    }
+
+    /// Meridian coordinate of a surface point from its profile piece, nominal foot
+    /// radius and wall parameter (as in [`crate::SurfaceSample`]); `None` off the inner
+    /// surface (rim top, outer wall).
+    pub fn meridian(&self, segment: ProfileSegment, foot_radius: f64, wall_parameter: f64) -> Option<f64> {
+        match segment {
+            ProfileSegment::Flat => Some(foot_radius.min(self.profile.flat_radius())),
+            ProfileSegment::Wall => {
+                let x = (wall_parameter / FRAC_PI_2).clamp(0.0, 1.0) * (TABLE - 1) as f64;
+                let i = (x as usize).min(TABLE - 2);
+                let f = x - i as f64;
+                Some(self.profile.flat_radius() + self.arc[i] + f * (self.arc[i + 1] - self.arc[i]))
+            }
+            ProfileSegment::RimTop | ProfileSegment::OuterWall => None,
+        }
+    }
+
+    /// Adds the removal volume `volume` (mm³) of a patch of radius `patch_radius` (mm)
+    /// centred at meridian `m` (mm) and azimuth `theta` (rad), spread evenly over the
+    /// cells whose centres lie within the patch (or the containing cell). Allocation-free.
+    pub fn deposit_volume(&mut self, m: f64, theta: f64, patch_radius: f64, volume: f64) {
+        if !(volume > 0.0) || !m.is_finite() || !theta.is_finite() {
+            return;
+        }
+        let m = m.clamp(0.0, self.length);
+        let theta = theta.rem_euclid(TAU);
+        let j_lo = ((m - patch_radius) / self.cell_size).floor().max(0.0) as usize;
+        let j_hi = (((m + patch_radius) / self.cell_size).floor() as usize).min(self.rows.len() - 1);
+        let r2 = patch_radius * patch_radius;
+        // Pass 1: area of the cells hit; pass 2: add depth = volume / area.
+        let mut area = 0.0;
+        for pass in 0..2 {
+            let dh = if pass == 1 { volume / area } else { 0.0 };
+            for j in j_lo..=j_hi {
+                let row = self.rows[j];
+                let dm = row.centre - m;
+                let rest = r2 - dm * dm;
+                if rest < 0.0 {
+                    continue;
+                }
+                let pitch = TAU / row.count as f64;
+                // Arc half-width in azimuth, radians; whole row near the pole.
+                let half = if row.radius * pitch * (row.count as f64) <= 2.0 * rest.sqrt() {
+                    std::f64::consts::PI
+                } else {
+                    (rest.sqrt() / row.radius.max(1e-9)).min(std::f64::consts::PI)
+                };
+                let i_lo = ((theta - half) / pitch - 0.5).ceil() as i64;
+                let i_hi = ((theta + half) / pitch - 0.5).floor() as i64;
+                let n = (i_hi - i_lo + 1).clamp(0, row.count as i64);
+                for k in 0..n {
+                    let i = (i_lo + k).rem_euclid(row.count as i64) as usize;
+                    if pass == 0 {
+                        area += row.cell_area;
+                    } else {
+                        self.depth[row.start + i] += dh;
+                    }
+                }
+            }
+            if pass == 0 && area <= 0.0 {
+                // The patch falls between cell centres: use the containing cell.
+                let j = ((m / self.cell_size) as usize).min(self.rows.len() - 1);
+                let row = self.rows[j];
+                let i = ((theta / (TAU / row.count as f64)) as usize).min(row.count - 1);
+                self.depth[row.start + i] += volume / row.cell_area;
+                return;
+            }
+        }
+    }
+
+    /// Adds the removal of the sander's last contact evaluation over `dt` seconds
+    /// (Preston's law per pad point; see the module docs). Allocation-free.
+    pub fn deposit(&mut self, sander: &SanderContact, dt: f64) {
+        let a = sander.sample_area();
+        let patch = (a / std::f64::consts::PI).sqrt();
+        for p in sander.points() {
+            if p.pressure <= 0.0 {
+                continue;
+            }
+            let Some(m) = self.meridian(p.segment, p.foot_radius, p.wall_parameter) else {
+                continue;
+            };
+            let theta = p.surface_point.y.atan2(p.surface_point.x);
+            self.deposit_volume(m, theta, patch, p.preston * p.pressure * p.slide_speed * a * dt);
+        }
+    }
+
+    /// Depth at meridian `m` (mm) and azimuth `theta` (rad), mm (the cell's value).
+    pub fn depth_at(&self, m: f64, theta: f64) -> f64 {
+        let j = ((m.clamp(0.0, self.length) / self.cell_size) as usize).min(self.rows.len() - 1);
+        let row = self.rows[j];
+        let i = ((theta.rem_euclid(TAU) / (TAU / row.count as f64)) as usize).min(row.count - 1);
+        self.depth[row.start + i]
+    }
+
+    /// Statistics of the removal so far; cells deeper than `threshold` mm count as covered.
+    pub fn stats(&self, threshold: f64) -> Result<RemovalStats, CellError> {
+        non_negative("coverage threshold (mm)", threshold, "mm")?;
+        let (mut total, mut covered, mut vol, mut s2, mut max) = (0.0, 0.0, 0.0, 0.0, 0.0f64);
+        let mut vol_cov = 0.0;
+        for row in &self.rows {
+            for &d in &self.depth[row.start..row.start + row.count] {
+                total += row.cell_area;
+                vol += d * row.cell_area;
+                max = max.max(d);
+                if d > threshold {
+                    covered += row.cell_area;
+                    vol_cov += d * row.cell_area;
+                    s2 += d * d * row.cell_area;
+                }
+            }
+        }
+        let mean = if covered > 0.0 { vol_cov / covered } else { 0.0 };
+        let var = if covered > 0.0 { (s2 / covered - mean * mean).max(0.0) } else { 0.0 };
+        Ok(RemovalStats {
+            surface_area: total,
+            coverage: covered / total,
+            mean_depth: mean,
+            depth_std_dev: var.sqrt(),
+            max_depth: max,
+            volume: vol,
+        })
+    }
+}
+
+/// Radius of the inner surface at meridian coordinate `m`, mm.
+fn radius_at_meridian(profile: &BowlProfile, arc: &[f64], m: f64) -> f64 {
+    let a = profile.flat_radius();
+    if m <= a {
+        return m.max(0.0);
+    }
+    let s = m - a;
+    // Binary search in the arc table, linear interpolation of t.
+    let i = arc.partition_point(|&x| x < s).clamp(1, arc.len() - 1);
+    let (s0, s1) = (arc[i - 1], arc[i]);
+    let f = if s1 > s0 { ((s - s0) / (s1 - s0)).clamp(0.0, 1.0) } else { 0.0 };
+    let t = FRAC_PI_2 * ((i - 1) as f64 + f) / (arc.len() - 1) as f64;
+    profile.wall_point(t).0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bowl::NominalBowl;
+    use crate::profile::BowlDimensions;
+    use arm::Pose;
+
+    /// Property: the grid's cells tile the inner surface (total area = the analytic area
+    /// of a bowl with a hemispherical wall: πa² + 2πA·(πa/2 + A)... checked on a circle).
+    #[test]
+    fn cells_tile_the_surface() {
+        // Circular wall: R = 150, a = 50, A = H = 100. Surface = πa² + ∫ 2π r ds over the
+        // quarter circle r = a + A sin t: 2πA(a·π/2 + A).
+        let d = BowlDimensions::new(300.0, 100.0, 100.0).unwrap();
+        let b = NominalBowl::new(d, Pose::identity()).unwrap();
+        let map = RemovalMap::new(&b, 2.0).unwrap();
+        let s = map.stats(0.0).unwrap();
+        let pi = std::f64::consts::PI;
+        let exact = pi * 2500.0 + 2.0 * pi * 100.0 * (50.0 * pi / 2.0 + 100.0);
+        assert!((s.surface_area - exact).abs() / exact < 1e-4, "{} vs {exact}", s.surface_area);
+        assert_eq!(s.coverage, 0.0);
+    }
+
+    /// Property: a deposit conserves volume wherever it lands, pole included.
+    #[test]
+    fn deposits_conserve_volume() {
+        let b = NominalBowl::new(BowlDimensions::NOMINAL, Pose::identity()).unwrap();
+        let mut map = RemovalMap::new(&b, 2.0).unwrap();
+        let mut total = 0.0;
+        for (k, m) in [0.0, 0.3, 5.0, 36.0, 100.0, 250.0, map.meridian_length()].iter().enumerate() {
+            map.deposit_volume(*m, k as f64 * 1.1 - 3.0, 4.0, 1.5);
+            total += 1.5;
+            // Tiny patch: the containing cell.
+            map.deposit_volume(*m, 0.2, 0.1, 0.5);
+            total += 0.5;
+        }
+        let s = map.stats(0.0).unwrap();
+        assert!((s.volume - total).abs() < 1e-9 * total, "{} vs {total}", s.volume);
+    }
+}

@@ -1,0 +1,731 @@
+//! The *true* bowl the simulator uses: the nominal shape perturbed, from a seed,
+//! within the thesis's tolerances (§3.3, Fig. 3.12; DESIGN §5).
+//!
+//! # Model
+//!
+//! - **Dimensions**: D, H, d_f drawn uniformly within ±8, ±5, ±3 mm of nominal.
+//! - **Out of round**: a radial scaling of space about the bowl axis,
+//!   `Φ(r, θ, z) = (r·(1 + ε(θ, z)), θ, z)` with
+//!   `ε(θ, z) = s(z/H) · Σ_{k=2..4} (α_k cos kθ + β_k sin kθ)`, `s(x) = 3x² − 2x³`
+//!   (zero on the flat, full at and above the rim, C¹). The amplitudes are scaled so that
+//!   the rim's diameter `D(θ) = R(2 + ε(θ) + ε(θ+π))` varies by a drawn 5–10 mm peak to
+//!   peak (the thesis's "outer diameter varies by 5 to 10 mm").
+//! - **Waviness**: four plane waves `W(x) = Σ a_j sin(k_j·x + ψ_j)` (wavelengths 10–40 mm,
+//!   random directions, total RMS 0.03–0.08 mm), displacing the surface along its normal.
+//! - **Placement**: off-centre on the chuck by up to 1.5 mm and tilted by up to 0.5°
+//!   about a random horizontal axis; the inside bottom sits `base_thickness` above the
+//!   chuck face.
+//! - **Wood**: growth rings around a horizontal pith line ([`WoodGrain`]).
+//!
+//! # Surface queries (method and accuracy)
+//!
+//! The true surface is the zero set of the level-set function
+//! `φ(x) = d_nom(Φ⁻¹(x)) − W(x)`, where `d_nom` is the exact signed distance to the
+//! profile of the true dimensions ([`BowlProfile::closest`]) and `Φ⁻¹` is exact and cheap
+//! (`ρ = r/(1+ε(θ, z))`, since ε depends only on θ and z). Its gradient follows by the
+//! chain rule in cylindrical coordinates:
+//!
+//! ```text
+//! ∂φ/∂r = n_r/(1+ε),  (1/r)∂φ/∂θ = −n_r ε_θ/(1+ε)²,  ∂φ/∂z = n_z − n_r ρ ε_z/(1+ε) ,  minus ∇W
+//! ```
+//!
+//! - [`BowlSurface::query`] (fast, used per pad point): one evaluation, the first-order
+//!   (Newton) distance `d = φ/|∇φ|`, normal `∇φ/|∇φ|`, closest point `x − d·n`. Its error
+//!   comes from the curvature of the perturbations and grows with the distance `d`:
+//!   `≤ 0.003·|d| + 0.003·d²` mm within 8 mm of the surface (≤ 0.6 % of a 1 mm pad
+//!   penetration, mostly from the waviness's curvature; tested against the refined query).
+//! - [`TrueBowl::closest_point`] (refined): Newton projection onto `φ = 0` along `∇φ`,
+//!   alternated with re-projection of the query onto the tangent plane, until the foot
+//!   point moves less than 1e-10 mm; it returns a point with `|φ| < 1e-9` whose normal is
+//!   parallel to the offset (tested against brute-force search).
+
+use std::f64::consts::TAU;
+
+use arm::Pose;
+use nalgebra::{Point3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::bowl::{BowlSurface, SurfaceSample};
+use crate::error::{CellError, finite, in_range, non_negative};
+use crate::profile::{BowlDimensions, BowlProfile, ProfileFoot};
+use crate::rng::SplitMix64;
+use crate::trig::sin_cos;
+use crate::wood::{WoodGrain, WoodProperties};
+
+/// Number of plane waves in the waviness texture.
+pub const WAVE_COUNT: usize = 4;
+
+/// One plane wave of the surface waviness: `a·sin(k·x + ψ)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceWave {
+    /// Wave vector `k` (bowl frame), rad/mm; wavelength `2π/|k|`.
+    pub wave_vector: Vector3<f64>,
+    /// Amplitude `a`, mm (displacement along the normal; positive moves the surface into the air).
+    pub amplitude: f64,
+    /// Phase `ψ`, rad.
+    pub phase: f64,
+}
+
+/// Everything that defines a true bowl (what [`TrueBowl::generate`] draws from a seed).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrueBowlParts {
+    /// The bowl's real dimensions, mm.
+    pub dimensions: BowlDimensions,
+    /// Out-of-round cosine coefficients `α_k` for k = 2, 3, 4 (dimensionless).
+    pub out_of_round_cos: [f64; 3],
+    /// Out-of-round sine coefficients `β_k` for k = 2, 3, 4 (dimensionless).
+    pub out_of_round_sin: [f64; 3],
+    /// Surface waviness.
+    pub waves: [SurfaceWave; WAVE_COUNT],
+    /// Pose of the bowl frame in the chuck frame (off-centre, tilt, base thickness), mm.
+    pub mount: Pose,
+    /// Pose of the chuck frame (centre of the chuck face, z up) in the world, mm.
+    pub chuck: Pose,
+    /// The wood's ring structure.
+    pub grain: WoodGrain,
+}
+
+/// Ranges a true bowl is drawn from. [`Default`] gives the thesis's tolerances.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrueBowlVariation {
+    /// Half-range of the rim diameter, mm (thesis ±8).
+    pub rim_diameter_tolerance: f64,
+    /// Half-range of the depth, mm (thesis ±5).
+    pub depth_tolerance: f64,
+    /// Half-range of the flat diameter, mm (thesis ±3).
+    pub flat_diameter_tolerance: f64,
+    /// Range of the rim diameter's peak-to-peak variation around the bowl, mm (thesis 5–10).
+    pub diameter_variation: (f64, f64),
+    /// Largest off-centre offset on the chuck, mm.
+    pub max_offset: f64,
+    /// Largest tilt on the chuck, rad.
+    pub max_tilt: f64,
+    /// Range of the waviness RMS, mm.
+    pub waviness_rms: (f64, f64),
+    /// Range of the waviness wavelengths, mm.
+    pub waviness_wavelength: (f64, f64),
+    /// Range of the growth-ring width, mm.
+    pub ring_width: (f64, f64),
+    /// Range of the latewood fraction of a ring.
+    pub latewood_fraction: (f64, f64),
+    /// Latewood/earlywood hardness ratio (issue 4: about 5).
+    pub hardness_ratio: f64,
+    /// Height of the inside bottom above the chuck face, mm.
+    pub base_thickness: f64,
+}
+
+impl Default for TrueBowlVariation {
+    fn default() -> Self {
+        let (td, th, tf) = BowlDimensions::THESIS_TOLERANCES;
+        Self {
+            rim_diameter_tolerance: td,
+            depth_tolerance: th,
+            flat_diameter_tolerance: tf,
+            diameter_variation: (5.0, 10.0),
+            max_offset: 1.5,
+            max_tilt: 0.5_f64.to_radians(),
+            waviness_rms: (0.03, 0.08),
+            waviness_wavelength: (10.0, 40.0),
+            ring_width: (2.0, 5.0),
+            latewood_fraction: (0.25, 0.45),
+            hardness_ratio: 5.0,
+            base_thickness: 25.0,
+        }
+    }
+}
+
+impl TrueBowlVariation {
+    fn validated(&self) -> Result<(), CellError> {
+        non_negative("rim diameter tolerance (mm)", self.rim_diameter_tolerance, "mm")?;
+        non_negative("depth tolerance (mm)", self.depth_tolerance, "mm")?;
+        non_negative("flat diameter tolerance (mm)", self.flat_diameter_tolerance, "mm")?;
+        range_pair("diameter variation (mm)", self.diameter_variation, 0.0, 100.0)?;
+        non_negative("maximum offset (mm)", self.max_offset, "mm")?;
+        in_range("maximum tilt (rad)", self.max_tilt, 0.0, 0.5, "rad")?;
+        range_pair("waviness RMS (mm)", self.waviness_rms, 0.0, 5.0)?;
+        range_pair("waviness wavelength (mm)", self.waviness_wavelength, 0.5, 1e4)?;
+        range_pair("ring width (mm)", self.ring_width, 0.1, 100.0)?;
+        range_pair("latewood fraction", self.latewood_fraction, 0.05, 0.9)?;
+        in_range("hardness ratio", self.hardness_ratio, 1.0, 100.0, "")?;
+        non_negative("base thickness (mm)", self.base_thickness, "mm")?;
+        Ok(())
+    }
+}
+
+fn range_pair(name: &'static str, (lo, hi): (f64, f64), min: f64, max: f64) -> Result<(), CellError> {
+    in_range(name, lo, min, max, "")?;
+    in_range(name, hi, lo, max, "(and ≥ the range's low end)")?;
+    Ok(())
+}
+
+/// A true bowl: perturbed geometry, placement on the chuck and wood structure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrueBowl {
+    parts: TrueBowlParts,
+    profile: BowlProfile,
+    world_from_bowl: Pose,
+    inv_depth: f64,
+    /// `Σ|a_j|`: the largest displacement the waviness can make, mm.
+    wave_bound: f64,
+    /// Bound on how much the perturbations can raise `|∇φ|` above 1.
+    slope_bound: f64,
+}
+
+/// One evaluation of the level-set function and its gradient.
+#[derive(Clone, Copy, Debug)]
+struct LevelSample {
+    phi: f64,
+    grad: Vector3<f64>,
+    foot: ProfileFoot,
+    scale: f64,
+}
+
+impl TrueBowl {
+    /// Draws a true bowl around `nominal` from `seed` within `variation`, on a chuck at
+    /// `chuck` (world pose). Same seed → identical bowl.
+    pub fn generate(
+        nominal: BowlDimensions,
+        chuck: Pose,
+        variation: &TrueBowlVariation,
+        seed: u64,
+    ) -> Result<Self, CellError> {
+        let nominal = nominal.validated()?;
+        variation.validated()?;
+        let v = variation;
+        let mut root = SplitMix64::new(seed);
+        let mut g_dim = root.fork();
+        let mut g_round = root.fork();
+        let mut g_place = root.fork();
+        let mut g_wave = root.fork();
+        let mut g_wood = root.fork();
+
+        let sym = |g: &mut SplitMix64, tol: f64| g.uniform(-tol, tol);
+        let dimensions = BowlDimensions::new(
+            nominal.rim_diameter + sym(&mut g_dim, v.rim_diameter_tolerance),
+            nominal.depth + sym(&mut g_dim, v.depth_tolerance),
+            (nominal.flat_diameter + sym(&mut g_dim, v.flat_diameter_tolerance)).max(0.0),
+        )?
+        .with_rim_width(nominal.rim_width)?;
+
+        // Out of round: raw harmonics, then scaled to the drawn diameter variation.
+        let raw_amp = [1.0, g_round.uniform(0.2, 0.6), g_round.uniform(0.1, 0.4)];
+        let mut ca = [0.0; 3];
+        let mut sa = [0.0; 3];
+        for i in 0..3 {
+            let ph = g_round.uniform(0.0, TAU);
+            ca[i] = raw_amp[i] * ph.cos();
+            sa[i] = -raw_amp[i] * ph.sin();
+        }
+        let target = g_round.uniform(v.diameter_variation.0, v.diameter_variation.1);
+        let pp = diameter_peak_to_peak(0.5 * dimensions.rim_diameter, &ca, &sa);
+        let k = if pp > 0.0 { target / pp } else { 0.0 };
+        for i in 0..3 {
+            ca[i] *= k;
+            sa[i] *= k;
+        }
+
+        // Placement on the chuck.
+        let off_r = v.max_offset * g_place.next_f64().sqrt();
+        let off_a = g_place.uniform(0.0, TAU);
+        let tilt = g_place.uniform(0.0, v.max_tilt);
+        let tilt_axis = g_place.uniform(0.0, TAU);
+        let axis = Unit::new_normalize(Vector3::new(tilt_axis.cos(), tilt_axis.sin(), 0.0));
+        let mount = Pose::from_parts(
+            Translation3::new(off_r * off_a.cos(), off_r * off_a.sin(), v.base_thickness),
+            UnitQuaternion::from_axis_angle(&axis, tilt),
+        );
+
+        // Waviness.
+        let rms = g_wave.uniform(v.waviness_rms.0, v.waviness_rms.1);
+        let mut waves = [SurfaceWave {
+            wave_vector: Vector3::zeros(),
+            amplitude: 0.0,
+            phase: 0.0,
+        }; WAVE_COUNT];
+        let mut sum_sq = 0.0;
+        for w in waves.iter_mut() {
+            let lambda = g_wave.uniform(v.waviness_wavelength.0, v.waviness_wavelength.1);
+            let mut dir = Vector3::new(g_wave.normal(), g_wave.normal(), g_wave.normal());
+            if dir.norm() < 1e-9 {
+                dir = Vector3::z();
+            }
+            w.wave_vector = dir.normalize() * (TAU / lambda);
+            w.amplitude = g_wave.uniform(0.5, 1.0);
+            w.phase = g_wave.uniform(0.0, TAU);
+            sum_sq += 0.5 * w.amplitude * w.amplitude;
+        }
+        for w in waves.iter_mut() {
+            w.amplitude *= rms / sum_sq.sqrt();
+        }
+
+        // Wood.
+        let pa = g_wood.uniform(0.0, TAU);
+        let pith_direction = Vector3::new(pa.cos(), pa.sin(), 0.0);
+        let across = Vector3::new(-pa.sin(), pa.cos(), 0.0);
+        let pith_point = Point3::from(
+            across * g_wood.uniform(-50.0, 50.0)
+                + Vector3::z() * (dimensions.depth + g_wood.uniform(40.0, 150.0)),
+        );
+        let early = WoodProperties::EARLYWOOD;
+        let eta = v.hardness_ratio;
+        let late = WoodProperties {
+            stiffness: early.stiffness * eta,
+            friction: WoodProperties::LATEWOOD.friction,
+            preston: early.preston / eta,
+            relative_hardness: eta,
+        };
+        let grain = WoodGrain {
+            pith_point,
+            pith_direction,
+            ring_width: g_wood.uniform(v.ring_width.0, v.ring_width.1),
+            latewood_fraction: g_wood.uniform(v.latewood_fraction.0, v.latewood_fraction.1),
+            earlywood: early,
+            latewood: late,
+        };
+
+        Self::from_parts(TrueBowlParts {
+            dimensions,
+            out_of_round_cos: ca,
+            out_of_round_sin: sa,
+            waves,
+            mount,
+            chuck,
+            grain,
+        })
+    }
+
+    /// A true bowl from explicit parts (validated: dimensions, finite coefficients).
+    pub fn from_parts(parts: TrueBowlParts) -> Result<Self, CellError> {
+        let profile = BowlProfile::new(parts.dimensions)?;
+        for c in parts.out_of_round_cos.iter().chain(parts.out_of_round_sin.iter()) {
+            in_range("out-of-round coefficient", *c, -0.2, 0.2, "")?;
+        }
+        for w in &parts.waves {
+            finite("waviness amplitude (mm)", w.amplitude)?;
+            finite("waviness phase (rad)", w.phase)?;
+            for c in w.wave_vector.iter() {
+                finite("waviness wave vector (rad/mm)", *c)?;
+            }
+        }
+        finite("ring width (mm)", parts.grain.ring_width)?;
+        if parts.grain.ring_width <= 0.0 {
+            return Err(CellError::OutOfRange {
+                name: "ring width (mm)",
+                value: parts.grain.ring_width,
+                allowed: "> 0 mm".into(),
+            });
+        }
+        let world_from_bowl = parts.chuck * parts.mount;
+        Ok(Self {
+            inv_depth: 1.0 / parts.dimensions.depth,
+            wave_bound: parts.waves.iter().map(|w| w.amplitude.abs()).sum(),
+            slope_bound: parts
+                .waves
+                .iter()
+                .map(|w| w.amplitude.abs() * w.wave_vector.norm())
+                .sum::<f64>()
+                + 0.5,
+            parts,
+            profile,
+            world_from_bowl,
+        })
+    }
+
+    /// The perfect bowl of `dims` as a `TrueBowl` (no out-of-round, waviness, offset or
+    /// tilt; uniform `wood`), inside bottom `base_thickness` above the chuck face.
+    pub fn perfect(
+        dims: BowlDimensions,
+        chuck: Pose,
+        base_thickness: f64,
+        wood: WoodProperties,
+    ) -> Result<Self, CellError> {
+        Self::from_parts(TrueBowlParts {
+            dimensions: dims,
+            out_of_round_cos: [0.0; 3],
+            out_of_round_sin: [0.0; 3],
+            waves: [SurfaceWave {
+                wave_vector: Vector3::x(),
+                amplitude: 0.0,
+                phase: 0.0,
+            }; WAVE_COUNT],
+            mount: Pose::translation(0.0, 0.0, base_thickness),
+            chuck,
+            grain: WoodGrain::uniform(wood),
+        })
+    }
+
+    /// The parts this bowl was built from.
+    pub fn parts(&self) -> &TrueBowlParts {
+        &self.parts
+    }
+
+    /// Pose of the bowl frame in the chuck frame.
+    pub fn mount(&self) -> &Pose {
+        &self.parts.mount
+    }
+
+    /// Pose of the chuck frame in the world.
+    pub fn chuck(&self) -> &Pose {
+        &self.parts.chuck
+    }
+
+    /// Inside rim diameter across the bowl at azimuth `θ` (bowl frame, rad), mm:
+    /// `R(2 + ε(θ, H) + ε(θ + π, H))` (waviness excluded).
+    pub fn rim_diameter_at(&self, theta: f64) -> f64 {
+        let r = self.profile.rim_radius();
+        r * (2.0 + self.epsilon_at_rim(theta) + self.epsilon_at_rim(theta + std::f64::consts::PI))
+    }
+
+    /// Peak-to-peak variation of [`Self::rim_diameter_at`] around the bowl, mm.
+    pub fn diameter_variation(&self) -> f64 {
+        diameter_peak_to_peak(
+            self.profile.rim_radius(),
+            &self.parts.out_of_round_cos,
+            &self.parts.out_of_round_sin,
+        )
+    }
+
+    fn epsilon_at_rim(&self, theta: f64) -> f64 {
+        harmonic_sum(theta, &self.parts.out_of_round_cos, &self.parts.out_of_round_sin)
+    }
+
+    /// Level-set value and gradient at `p` (bowl frame).
+    #[inline]
+    fn level(&self, p: &Point3<f64>) -> LevelSample {
+        self.level_within(p, f64::INFINITY).unwrap_or_else(|| unreachable_level())
+    }
+
+    /// Level-set sample at `p`, or `None` when the unwaved distance already exceeds
+    /// `band` plus the largest possible waviness (so the point is surely farther out).
+    #[inline]
+    fn level_within(&self, p: &Point3<f64>, band: f64) -> Option<LevelSample> {
+        let r = p.x.hypot(p.y);
+        let (c1, s1) = if r > 1e-12 { (p.x / r, p.y / r) } else { (1.0, 0.0) };
+        // cos kθ, sin kθ by complex multiplication: no trigonometric calls.
+        let (ca, sa) = (&self.parts.out_of_round_cos, &self.parts.out_of_round_sin);
+        let (mut ck, mut sk) = (c1, s1);
+        let (mut sum, mut dsum) = (0.0, 0.0);
+        for i in 0..3 {
+            let nk = ck * c1 - sk * s1;
+            sk = sk * c1 + ck * s1;
+            ck = nk;
+            let k = (i + 2) as f64;
+            sum += ca[i] * ck + sa[i] * sk;
+            dsum += k * (sa[i] * ck - ca[i] * sk);
+        }
+        let x = (p.z * self.inv_depth).clamp(0.0, 1.0);
+        let w = x * x * (3.0 - 2.0 * x);
+        let dw = if p.z > 0.0 && p.z < self.parts.dimensions.depth {
+            6.0 * x * (1.0 - x) * self.inv_depth
+        } else {
+            0.0
+        };
+        let eps = w * sum;
+        let scale = 1.0 + eps;
+        let rho = r / scale;
+        let foot = self.profile.closest(rho, p.z);
+        let (nr, nz) = (foot.normal_r, foot.normal_z);
+        let g_r = nr / scale;
+        let g_t = -nr * w * dsum / (scale * scale);
+        let g_z = nz - nr * rho * dw * sum / scale;
+        let mut phi = foot.signed_distance;
+        // φ ≥ φ₀ − ΣW and |∇φ| ≤ 1 + slope_bound, so d = φ/|∇φ| exceeds `band` when:
+        if phi - self.wave_bound > band * (1.0 + self.slope_bound) && phi > self.wave_bound {
+            return None;
+        }
+        let mut grad = Vector3::new(g_r * c1 - g_t * s1, g_r * s1 + g_t * c1, g_z);
+        for wv in &self.parts.waves {
+            let (sn, cs) = sin_cos(wv.wave_vector.dot(&p.coords) + wv.phase);
+            phi -= wv.amplitude * sn;
+            grad -= wv.wave_vector * (wv.amplitude * cs);
+        }
+        Some(LevelSample {
+            phi,
+            grad,
+            foot,
+            scale,
+        })
+    }
+
+    /// Refined closest point, signed distance and normal at `p` (bowl frame, mm); see the
+    /// module docs. Several times the cost of [`BowlSurface::query`].
+    pub fn closest_point(&self, p: &Point3<f64>) -> SurfaceSample {
+        let first = self.query(p);
+        let mut x = first.closest;
+        for _ in 0..8 {
+            // Newton projection onto φ = 0 along ∇φ.
+            for _ in 0..6 {
+                let l = self.level(&x);
+                let g2 = l.grad.norm_squared();
+                x -= l.grad * (l.phi / g2);
+                if l.phi.abs() < 1e-12 {
+                    break;
+                }
+            }
+            // Re-project the query onto the tangent plane there.
+            let l = self.level(&x);
+            let n = l.grad / l.grad.norm();
+            let d = (p - x).dot(&n);
+            let nx = p - n * d;
+            let moved = (nx - x).norm();
+            x = nx;
+            if moved < 1e-10 {
+                break;
+            }
+        }
+        for _ in 0..6 {
+            let l = self.level(&x);
+            x -= l.grad * (l.phi / l.grad.norm_squared());
+            if l.phi.abs() < 1e-12 {
+                break;
+            }
+        }
+        let l = self.level(&x);
+        let n = l.grad / l.grad.norm();
+        let dist = (p - x).norm();
+        let sign = if self.level(p).phi >= 0.0 { 1.0 } else { -1.0 };
+        SurfaceSample {
+            signed_distance: sign * dist,
+            normal: n,
+            closest: x,
+            segment: l.foot.segment,
+            wall_parameter: l.foot.wall_parameter,
+            foot_radius: l.foot.r * l.scale,
+        }
+    }
+}
+
+impl BowlSurface for TrueBowl {
+    /// First-order (one-evaluation) query; see the module docs for its accuracy.
+    #[inline]
+    fn query(&self, p: &Point3<f64>) -> SurfaceSample {
+        let l = self.level(p);
+        let gn = l.grad.norm();
+        let n = l.grad / gn;
+        let d = l.phi / gn;
+        SurfaceSample {
+            signed_distance: d,
+            normal: n,
+            closest: p - n * d,
+            segment: l.foot.segment,
+            wall_parameter: l.foot.wall_parameter,
+            foot_radius: l.foot.r * l.scale,
+        }
+    }
+
+    #[inline]
+    fn wood_at(&self, p: &Point3<f64>) -> WoodProperties {
+        self.parts.grain.at(p)
+    }
+
+    #[inline]
+    fn query_within(&self, p: &Point3<f64>, band: f64) -> Option<SurfaceSample> {
+        let l = self.level_within(p, band)?;
+        let gn = l.grad.norm();
+        let n = l.grad / gn;
+        let d = l.phi / gn;
+        (d < band).then(|| SurfaceSample {
+            signed_distance: d,
+            normal: n,
+            closest: p - n * d,
+            segment: l.foot.segment,
+            wall_parameter: l.foot.wall_parameter,
+            foot_radius: l.foot.r * l.scale,
+        })
+    }
+
+    fn world_from_bowl(&self) -> &Pose {
+        &self.world_from_bowl
+    }
+
+    fn profile(&self) -> &BowlProfile {
+        &self.profile
+    }
+}
+
+/// Never reached: `level_within` with an infinite band always returns a sample.
+#[cold]
+fn unreachable_level() -> LevelSample {
+    LevelSample {
+        phi: f64::NAN,
+        grad: Vector3::z(),
+        foot: ProfileFoot {
+            r: 0.0,
+            z: 0.0,
+            normal_r: 0.0,
+            normal_z: 1.0,
+            signed_distance: f64::NAN,
+            segment: crate::profile::ProfileSegment::Flat,
+            wall_parameter: 0.0,
+        },
+        scale: 1.0,
+    }
+}
+
+/// `Σ_{k=2..4} α_k cos kθ + β_k sin kθ`.
+fn harmonic_sum(theta: f64, ca: &[f64; 3], sa: &[f64; 3]) -> f64 {
+    (0..3)
+        .map(|i| {
+            let k = (i + 2) as f64;
+            ca[i] * (k * theta).cos() + sa[i] * (k * theta).sin()
+        })
+        .sum()
+}
+
+/// Peak-to-peak of `R(2 + ε(θ) + ε(θ+π))` over 1440 azimuths.
+fn diameter_peak_to_peak(rim_radius: f64, ca: &[f64; 3], sa: &[f64; 3]) -> f64 {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..1440 {
+        let th = TAU * i as f64 / 1440.0;
+        let d = rim_radius
+            * (2.0 + harmonic_sum(th, ca, sa) + harmonic_sum(th + std::f64::consts::PI, ca, sa));
+        lo = lo.min(d);
+        hi = hi.max(d);
+    }
+    hi - lo
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bowl::NominalBowl;
+    use approx::assert_relative_eq;
+    use proptest::prelude::*;
+
+    fn bowl(seed: u64) -> TrueBowl {
+        TrueBowl::generate(
+            BowlDimensions::NOMINAL,
+            Pose::translation(600.0, 0.0, 0.0),
+            &TrueBowlVariation::default(),
+            seed,
+        )
+        .unwrap()
+    }
+
+    /// Property: equal seeds give the same bowl; different seeds differ.
+    #[test]
+    fn deterministic_for_equal_seeds() {
+        assert_eq!(bowl(11), bowl(11));
+        assert_ne!(bowl(11), bowl(12));
+        let p = Point3::new(80.0, -40.0, 30.0);
+        assert_eq!(bowl(5).query(&p), bowl(5).query(&p));
+    }
+
+    /// Property: drawn bowls respect the thesis's tolerances and out-of-roundness.
+    #[test]
+    fn within_thesis_tolerances() {
+        for seed in 0..50 {
+            let b = bowl(seed);
+            let d = b.parts().dimensions;
+            assert!((d.rim_diameter - 370.0).abs() <= 8.0);
+            assert!((d.depth - 148.0).abs() <= 5.0);
+            assert!((d.flat_diameter - 72.0).abs() <= 3.0);
+            let v = b.diameter_variation();
+            assert!((5.0 - 1e-6..=10.0 + 1e-6).contains(&v), "variation {v}");
+            let t = b.mount().translation.vector;
+            assert!(t.x.hypot(t.y) <= 1.5 + 1e-12);
+            assert!(b.mount().rotation.angle() <= 0.5_f64.to_radians() + 1e-12);
+        }
+    }
+
+    /// Property: a perfect true bowl answers exactly like the nominal bowl.
+    #[test]
+    fn perfect_bowl_equals_nominal() {
+        let chuck = Pose::translation(500.0, 10.0, 0.0);
+        let t = TrueBowl::perfect(BowlDimensions::NOMINAL, chuck, 25.0, WoodProperties::MEAN).unwrap();
+        let n = NominalBowl::new(BowlDimensions::NOMINAL, chuck * Pose::translation(0.0, 0.0, 25.0)).unwrap();
+        for p in [Point3::new(50.0, 20.0, 10.0), Point3::new(-150.0, 30.0, 100.0), Point3::new(0.0, 0.0, -3.0)] {
+            let a = t.query(&p);
+            let b = n.query(&p);
+            assert_relative_eq!(a.signed_distance, b.signed_distance, epsilon = 1e-12);
+            assert_relative_eq!(a.normal, b.normal, epsilon = 1e-12);
+        }
+    }
+
+    /// Property: the rim's measured diameter in the bowl frame follows `rim_diameter_at`.
+    #[test]
+    fn rim_diameter_matches_surface() {
+        let b = bowl(3);
+        let depth = b.parts().dimensions.depth;
+        let h = depth - 5.0;
+        let rho = b.profile.radius_at_height(h).unwrap();
+        let x = h / depth;
+        let s = x * x * (3.0 - 2.0 * x);
+        let eps = |a: f64| s * harmonic_sum(a, &b.parts.out_of_round_cos, &b.parts.out_of_round_sin);
+        for i in 0..12 {
+            let th = i as f64 * 0.5;
+            let mut ends = [0.0; 2];
+            for (j, dir) in [1.0, -1.0].iter().enumerate() {
+                // Bisection for the wall along the ray at height h.
+                let (mut lo, mut hi) = (100.0, rho * (1.0 + eps(th).max(eps(th + std::f64::consts::PI))) + 6.0);
+                for _ in 0..60 {
+                    let m = 0.5 * (lo + hi);
+                    let p = Point3::new(dir * m * th.cos(), dir * m * th.sin(), h);
+                    if b.closest_point(&p).signed_distance > 0.0 { lo = m } else { hi = m }
+                }
+                ends[j] = 0.5 * (lo + hi);
+            }
+            // Waviness (≤ 0.25 mm amplitude) shifts each end.
+            let expected = rho * (2.0 + eps(th) + eps(th + std::f64::consts::PI));
+            assert!((ends[0] + ends[1] - expected).abs() < 0.6, "{} vs {expected}", ends[0] + ends[1]);
+        }
+    }
+
+    /// Brute-force closest distance to the true surface near `p`: surface points found
+    /// by bisection along nominal normals on a (t, θ) grid, then a finer grid.
+    fn brute(b: &TrueBowl, p: &Point3<f64>, guess: &SurfaceSample) -> f64 {
+        let prof = b.profile;
+        let surf = |t: f64, th: f64| -> Point3<f64> {
+            let (r0, z0) = prof.wall_point(t);
+            let f = prof.closest(r0, z0);
+            let dir = Vector3::new(f.normal_r * th.cos(), f.normal_r * th.sin(), f.normal_z);
+            let base = Point3::new(r0 * th.cos(), r0 * th.sin(), z0);
+            let (mut lo, mut hi) = (-12.0, 12.0);
+            for _ in 0..50 {
+                let m = 0.5 * (lo + hi);
+                if b.level(&(base + dir * m)).phi > 0.0 { hi = m } else { lo = m }
+            }
+            base + dir * (0.5 * (lo + hi))
+        };
+        let t0 = guess.wall_parameter;
+        let th0 = guess.closest.y.atan2(guess.closest.x);
+        let (mut bt, mut bth, mut best) = (t0, th0, f64::INFINITY);
+        let mut span = (0.08, 0.08);
+        for _ in 0..4 {
+            let (ct, cth) = (bt, bth);
+            for i in -20..=20 {
+                for j in -20..=20 {
+                    let t = (ct + span.0 * i as f64 / 20.0).clamp(0.0, std::f64::consts::FRAC_PI_2);
+                    let th = cth + span.1 * j as f64 / 20.0;
+                    let d = (surf(t, th) - p).norm();
+                    if d < best { best = d; bt = t; bth = th; }
+                }
+            }
+            span = (span.0 / 8.0, span.1 / 8.0);
+        }
+        best
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(40))]
+        /// Property: the refined closest point is on the true surface (φ = 0), really is
+        /// the closest (vs brute force), and the fast query agrees with it near the surface.
+        #[test]
+        fn closest_point_on_true_surface(seed in 0u64..1000, t in 0.05f64..1.45, th in -3.1f64..3.1, off in -8.0f64..8.0) {
+            let b = bowl(seed);
+            let (r0, z0) = b.profile.wall_point(t);
+            let f = b.profile.closest(r0, z0);
+            let p = Point3::new((r0 + off * f.normal_r) * th.cos(), (r0 + off * f.normal_r) * th.sin(), z0 + off * f.normal_z);
+            let c = b.closest_point(&p);
+            prop_assert!(b.level(&c.closest).phi.abs() < 1e-8);
+            prop_assert!(((p - c.closest).norm() - c.signed_distance.abs()).abs() < 1e-9);
+            let bf = brute(&b, &p, &c);
+            prop_assert!(c.signed_distance.abs() <= bf + 1e-6, "refined {} brute {bf}", c.signed_distance);
+            prop_assert!(bf - c.signed_distance.abs() < 2e-3, "refined {} brute {bf}", c.signed_distance);
+            let q = b.query(&p);
+            let err = (q.signed_distance - c.signed_distance).abs();
+            let d = c.signed_distance.abs();
+            prop_assert!(err <= 0.003 * d + 0.003 * d * d + 1e-6, "fast {} refined {}", q.signed_distance, c.signed_distance);
+            prop_assert!((q.normal - c.normal).norm() < 0.05);
+        }
+    }
+}

@@ -1,0 +1,178 @@
+//! Wood as the sander sees it: local surface stiffness, abrasive friction and Preston
+//! coefficient, varying across the growth rings (earlywood/latewood bands).
+//!
+//! Model: a face-grain bowl blank whose tree's pith is a straight horizontal line near
+//! the bowl. The growth rings are cylinders around it; at a point at distance `ρ`
+//! from the pith the ring phase is `φ = frac(ρ / w)` (w = ring width). Within a ring
+//! the wood passes gradually from earlywood to latewood (smooth rise of width 0.1 ring
+//! centred at `1 − f_L`, f_L = latewood fraction) and drops abruptly back to earlywood
+//! at the ring boundary (smooth fall over the last 3 % of the ring). With the latewood
+//! indicator `b(φ) ∈ [0, 1]` and hardness ratio `η` (≈ 5, issue 4), relative hardness is
+//! `h = 1 + (η − 1)·b`, and
+//!
+//! ```text
+//! wood stiffness     k_w = k_w,E · h                (N/mm³, Winkler modulus of the surface layer)
+//! abrasive friction  μ   = μ_E + (μ_L − μ_E)·b
+//! Preston coeff.     k_P = k_P,E / h                (mm²/N; harder wood is removed slower)
+//! ```
+
+use nalgebra::{Point3, Vector3};
+
+/// Local wood properties at a surface point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WoodProperties {
+    /// Winkler (foundation) modulus of the wood's surface layer: contact pressure per
+    /// unit indentation, N/mm³ (MPa per mm).
+    pub stiffness: f64,
+    /// Coulomb friction coefficient of the abrasive on this wood, dimensionless.
+    pub friction: f64,
+    /// Preston coefficient `k` of `dh/dt = k·p·v`, mm²/N (= mm per (MPa · mm)).
+    pub preston: f64,
+    /// Hardness relative to earlywood (1 = earlywood, η = latewood).
+    pub relative_hardness: f64,
+}
+
+impl WoodProperties {
+    /// Earlywood: transverse modulus ≈ 400 MPa over a ≈ 10 mm affected layer → 40 N/mm³;
+    /// μ = 0.8 (grit bites soft wood); Preston k = 4·10⁻⁴ mm²/N (≈ 12 mm³/s removed at
+    /// 10 N and 2 m/s sliding, the order of a hand finish sander).
+    pub const EARLYWOOD: Self = Self {
+        stiffness: 40.0,
+        friction: 0.8,
+        preston: 4.0e-4,
+        relative_hardness: 1.0,
+    };
+
+    /// Latewood for a hardness ratio of 5: stiffness ×5, μ = 0.6, Preston k ÷5.
+    pub const LATEWOOD: Self = Self {
+        stiffness: 200.0,
+        friction: 0.6,
+        preston: 0.8e-4,
+        relative_hardness: 5.0,
+    };
+
+    /// Ring-averaged properties for a latewood fraction of 0.35 (used by the nominal
+    /// bowl): hardness 2.4, stiffness 96 N/mm³, μ = 0.73, Preston 2.88·10⁻⁴ mm²/N.
+    pub const MEAN: Self = Self {
+        stiffness: 96.0,
+        friction: 0.73,
+        preston: 2.88e-4,
+        relative_hardness: 2.4,
+    };
+}
+
+/// The growth-ring structure of the wood, in the bowl frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WoodGrain {
+    /// A point on the pith line, mm, bowl frame.
+    pub pith_point: Point3<f64>,
+    /// Unit direction of the pith line, bowl frame.
+    pub pith_direction: Vector3<f64>,
+    /// Growth-ring width `w`, mm.
+    pub ring_width: f64,
+    /// Latewood fraction of each ring `f_L`, in (0, 1).
+    pub latewood_fraction: f64,
+    /// Earlywood properties (relative hardness 1).
+    pub earlywood: WoodProperties,
+    /// Latewood properties (relative hardness η).
+    pub latewood: WoodProperties,
+}
+
+impl WoodGrain {
+    /// Wood of uniform properties everywhere (e.g. for closed-form tests).
+    pub fn uniform(props: WoodProperties) -> Self {
+        Self {
+            pith_point: Point3::origin(),
+            pith_direction: Vector3::x(),
+            ring_width: 1.0,
+            latewood_fraction: 0.5,
+            earlywood: props,
+            latewood: props,
+        }
+    }
+
+    /// Latewood indicator `b(φ)` ∈ [0, 1] at ring phase `φ ∈ [0, 1)`.
+    #[inline]
+    pub fn latewood_indicator(&self, phase: f64) -> f64 {
+        const RISE: f64 = 0.1;
+        const FALL: f64 = 0.03;
+        let start = 1.0 - self.latewood_fraction;
+        let up = smoothstep((phase - (start - 0.5 * RISE)) / RISE);
+        let down = smoothstep((phase - (1.0 - FALL)) / FALL);
+        up * (1.0 - down)
+    }
+
+    /// Wood properties at `p` (bowl frame, mm). Allocation-free, one square root.
+    #[inline]
+    pub fn at(&self, p: &Point3<f64>) -> WoodProperties {
+        let d = p - self.pith_point;
+        let along = d.dot(&self.pith_direction);
+        let rho2 = (d.norm_squared() - along * along).max(0.0);
+        let x = rho2.sqrt() / self.ring_width;
+        let b = self.latewood_indicator(x - x.floor());
+        let (e, l) = (&self.earlywood, &self.latewood);
+        let h = e.relative_hardness + (l.relative_hardness - e.relative_hardness) * b;
+        let hr = h / e.relative_hardness;
+        WoodProperties {
+            stiffness: e.stiffness * hr,
+            friction: e.friction + (l.friction - e.friction) * b,
+            preston: e.preston / hr,
+            relative_hardness: h,
+        }
+    }
+}
+
+/// `3x² − 2x³` on [0, 1], clamped outside.
+#[inline]
+fn smoothstep(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grain() -> WoodGrain {
+        WoodGrain {
+            pith_point: Point3::new(0.0, 0.0, 300.0),
+            pith_direction: Vector3::x(),
+            ring_width: 3.0,
+            latewood_fraction: 0.35,
+            earlywood: WoodProperties::EARLYWOOD,
+            latewood: WoodProperties::LATEWOOD,
+        }
+    }
+
+    /// Property: the bands alternate with the ring width, spanning the hardness ratio ≈ 5
+    /// between earlywood and latewood, and their average matches `WoodProperties::MEAN`.
+    #[test]
+    fn bands_span_the_hardness_ratio() {
+        let g = grain();
+        let (mut lo, mut hi, mut sum) = (f64::INFINITY, 0.0f64, 0.0);
+        let n = 30_000;
+        for i in 0..n {
+            let z = 300.0 - 30.0 * i as f64 / n as f64; // 10 rings, straight down
+            let w = g.at(&Point3::new(5.0, 0.0, z));
+            lo = lo.min(w.relative_hardness);
+            hi = hi.max(w.relative_hardness);
+            sum += w.relative_hardness;
+        }
+        assert!((hi / lo - 5.0).abs() < 1e-9, "ratio {}", hi / lo);
+        let mean = sum / n as f64;
+        assert!((mean - WoodProperties::MEAN.relative_hardness).abs() < 0.1, "mean {mean}");
+        // Along the pith direction nothing changes.
+        let a = g.at(&Point3::new(-50.0, 7.0, 100.0));
+        let b = g.at(&Point3::new(80.0, 7.0, 100.0));
+        assert_eq!(a, b);
+    }
+
+    /// Property: uniform wood is uniform.
+    #[test]
+    fn uniform_wood() {
+        let g = WoodGrain::uniform(WoodProperties::MEAN);
+        for i in 0..100 {
+            assert_eq!(g.at(&Point3::new(i as f64, 0.3 * i as f64, 7.0)), WoodProperties::MEAN);
+        }
+    }
+}
