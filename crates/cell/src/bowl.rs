@@ -26,13 +26,12 @@ pub struct SurfaceSample {
     pub closest: Point3<f64>,
     /// Which piece of the nominal profile the point maps onto.
     pub segment: ProfileSegment,
-    /// Ellipse parameter `t ∈ [0, π/2]` of the (nominal-profile) foot point on the wall,
-    /// 0 on the flat and π/2 on the rim pieces; with the foot's radius it locates the
-    /// point along the meridian (see [`crate::removal`]).
-    pub wall_parameter: f64,
-    /// Radius of the nominal-profile foot point, mm (equals the closest point's radius
-    /// on the nominal bowl).
-    pub foot_radius: f64,
+    /// Radius of the foot point on the (true-dimension) profile before the out-of-round
+    /// and waviness are applied, mm; with `profile_z` it locates the point along the
+    /// meridian (see [`crate::removal`]). Equals the closest point's radius on a nominal bowl.
+    pub profile_r: f64,
+    /// Height of that profile foot point, mm.
+    pub profile_z: f64,
 }
 
 /// A bowl's surface, queried in its own frame.
@@ -94,8 +93,18 @@ pub(crate) fn meridian_of(p: &BowlProfile, seg: ProfileSegment, r: f64, t: f64) 
 
 /// Ellipse arc length from t = 0 to `t`, mm (Gauss–Legendre, 8 points).
 fn ellipse_arc(p: &BowlProfile, t: f64) -> f64 {
-    const X: [f64; 4] = [0.183_434_642_495_649_8, 0.525_532_409_916_329, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
-    const W: [f64; 4] = [0.362_683_783_378_362, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
+    const X: [f64; 4] = [
+        0.183_434_642_495_649_8,
+        0.525_532_409_916_329,
+        0.796_666_477_413_626_7,
+        0.960_289_856_497_536_3,
+    ];
+    const W: [f64; 4] = [
+        0.362_683_783_378_362,
+        0.313_706_645_877_887_3,
+        0.222_381_034_453_374_5,
+        0.101_228_536_290_376_3,
+    ];
     let (a, h) = (p.wall_semi_axis(), p.depth());
     let half = 0.5 * t;
     let mut sum = 0.0;
@@ -140,16 +149,21 @@ impl BowlSurface for NominalBowl {
     /// Exact (see [`BowlProfile::closest`]).
     #[inline]
     fn query(&self, p: &Point3<f64>) -> SurfaceSample {
-        let r = p.x.hypot(p.y);
-        let (cth, sth) = if r > 1e-12 { (p.x / r, p.y / r) } else { (1.0, 0.0) };
+        let r = (p.x * p.x + p.y * p.y).sqrt();
+        let (cth, sth) = if r > 1e-12 {
+            let ir = 1.0 / r;
+            (p.x * ir, p.y * ir)
+        } else {
+            (1.0, 0.0)
+        };
         let f = self.profile.closest(r, p.z);
         SurfaceSample {
             signed_distance: f.signed_distance,
             normal: Vector3::new(f.normal_r * cth, f.normal_r * sth, f.normal_z),
             closest: Point3::new(f.r * cth, f.r * sth, f.z),
             segment: f.segment,
-            wall_parameter: f.wall_parameter,
-            foot_radius: f.r,
+            profile_r: f.r,
+            profile_z: f.z,
         }
     }
 
@@ -184,7 +198,11 @@ mod tests {
         let s0 = b.query(&local);
         let s1 = b.query_world(&place.transform_point(&local));
         assert_relative_eq!(s0.signed_distance, s1.signed_distance, epsilon = 1e-9);
-        assert_relative_eq!(place.transform_vector(&s0.normal), s1.normal, epsilon = 1e-9);
+        assert_relative_eq!(
+            place.transform_vector(&s0.normal),
+            s1.normal,
+            epsilon = 1e-9
+        );
     }
 
     /// Property: the meridian length of a circular-wall bowl is a + πA/2.
@@ -192,7 +210,11 @@ mod tests {
     fn meridian_length_of_a_circular_wall() {
         let d = BowlDimensions::new(300.0, 100.0, 100.0).unwrap();
         let b = NominalBowl::new(d, Pose::identity()).unwrap();
-        assert_relative_eq!(b.meridian_length(), 50.0 + std::f64::consts::PI * 50.0, epsilon = 1e-6);
+        assert_relative_eq!(
+            b.meridian_length(),
+            50.0 + std::f64::consts::PI * 50.0,
+            epsilon = 1e-6
+        );
         let d = BowlDimensions::NOMINAL;
         let b = NominalBowl::new(d, Pose::identity()).unwrap();
         // Between the quarter circles of radius 148 and 149.

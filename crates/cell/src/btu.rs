@@ -80,7 +80,12 @@ impl BtuModel {
         if delta <= 0.0 {
             return 0.0;
         }
-        let (ks, kc, kh, smax) = (self.spring_rate, self.contact_stiffness, self.hard_stop_rate, self.stroke);
+        let (ks, kc, kh, smax) = (
+            self.spring_rate,
+            self.contact_stiffness,
+            self.hard_stop_rate,
+            self.stroke,
+        );
         let mut s = kc * delta / (ks + kc);
         if s > smax {
             s = (kc * delta - (ks - kh) * smax) / (kh + kc);
@@ -116,7 +121,11 @@ impl BtuContact {
     }
 
     /// Evaluates the ball's contact with `bowl` (see the module docs). Allocation-free.
-    pub fn evaluate<S: BowlSurface + ?Sized>(&mut self, bowl: &S, tool: &ToolState) -> &ContactWrench {
+    pub fn evaluate<S: BowlSurface + ?Sized>(
+        &mut self,
+        bowl: &S,
+        tool: &ToolState,
+    ) -> &ContactWrench {
         let m = &self.model;
         let wb = bowl.world_from_bowl();
         let c = wb.inverse_transform_point(&Point3::from(tool.pose.translation.vector));
@@ -137,7 +146,9 @@ impl BtuContact {
         }
         let vt = v - n * vn;
         let speed = vt.norm();
-        let f_t = vt * (-m.rolling_resistance * normal / (speed * speed + m.rolling_velocity * m.rolling_velocity).sqrt());
+        let f_t = vt
+            * (-m.rolling_resistance * normal
+                / (speed * speed + m.rolling_velocity * m.rolling_velocity).sqrt());
         let f_n = n * normal;
         let f = f_n + f_t;
         let arm: Vector3<f64> = -n * m.ball_radius;

@@ -55,46 +55,65 @@ pub fn parse_csv(text: &str) -> Result<Vec<CalibrationPoint>, CellError> {
         .enumerate()
         .map(|(i, l)| (i + 1, l.trim()))
         .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let (_, header) = lines.next().ok_or_else(|| CellError::BadData("calibration file is empty".into()))?;
-    let cols: Vec<String> = header.split(',').map(|c| c.trim().to_ascii_lowercase()).collect();
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| CellError::BadData("calibration file is empty".into()))?;
+    let cols: Vec<String> = header
+        .split(',')
+        .map(|c| c.trim().to_ascii_lowercase())
+        .collect();
     let find = |name: &str| cols.iter().position(|c| c == name);
-    let axis_col = find("axis").ok_or_else(|| CellError::BadData("calibration file has no `axis` column".into()))?;
-    let rec_col =
-        find("recorded_n").ok_or_else(|| CellError::BadData("calibration file has no `recorded_N` column".into()))?;
+    let axis_col = find("axis")
+        .ok_or_else(|| CellError::BadData("calibration file has no `axis` column".into()))?;
+    let rec_col = find("recorded_n")
+        .ok_or_else(|| CellError::BadData("calibration file has no `recorded_N` column".into()))?;
     let applied_col = find("applied_n");
     let mass_col = find("mass_g");
     if applied_col.is_none() && mass_col.is_none() {
-        return Err(CellError::BadData("calibration file needs an `applied_N` or a `mass_g` column".into()));
+        return Err(CellError::BadData(
+            "calibration file needs an `applied_N` or a `mass_g` column".into(),
+        ));
     }
     let mut out = Vec::new();
     for (line_no, line) in lines {
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         let get = |c: usize| -> Result<&str, CellError> {
-            fields
-                .get(c)
-                .copied()
-                .ok_or_else(|| CellError::BadData(format!("line {line_no}: expected {} fields, got {}", cols.len(), fields.len())))
+            fields.get(c).copied().ok_or_else(|| {
+                CellError::BadData(format!(
+                    "line {line_no}: expected {} fields, got {}",
+                    cols.len(),
+                    fields.len()
+                ))
+            })
         };
         let num = |c: usize, what: &str| -> Result<f64, CellError> {
             let s = get(c)?;
-            let v: f64 = s
-                .parse()
-                .map_err(|_| CellError::BadData(format!("line {line_no}: {what} `{s}` is not a number")))?;
+            let v: f64 = s.parse().map_err(|_| {
+                CellError::BadData(format!("line {line_no}: {what} `{s}` is not a number"))
+            })?;
             if v.is_finite() {
                 Ok(v)
             } else {
-                Err(CellError::BadData(format!("line {line_no}: {what} = {v} is not finite")))
+                Err(CellError::BadData(format!(
+                    "line {line_no}: {what} = {v} is not finite"
+                )))
             }
         };
         let a = get(axis_col)?;
         let axis = parse_axis(a).ok_or_else(|| {
-            CellError::BadData(format!("line {line_no}: axis `{a}` is not one of x, y, z, mx, my, mz"))
+            CellError::BadData(format!(
+                "line {line_no}: axis `{a}` is not one of x, y, z, mx, my, mz"
+            ))
         })?;
         let applied = match applied_col {
             Some(c) if !get(c)?.is_empty() => num(c, "applied_N")?,
             _ => match mass_col {
                 Some(c) => num(c, "mass_g")? * 1e-3 * STANDARD_GRAVITY,
-                None => return Err(CellError::BadData(format!("line {line_no}: no applied force"))),
+                None => {
+                    return Err(CellError::BadData(format!(
+                        "line {line_no}: no applied force"
+                    )));
+                }
             },
         };
         out.push(CalibrationPoint {
@@ -104,7 +123,9 @@ pub fn parse_csv(text: &str) -> Result<Vec<CalibrationPoint>, CellError> {
         });
     }
     if out.is_empty() {
-        return Err(CellError::BadData("calibration file has no data rows".into()));
+        return Err(CellError::BadData(
+            "calibration file has no data rows".into(),
+        ));
     }
     Ok(out)
 }
@@ -138,7 +159,11 @@ pub fn fit_axis(axis: usize, points: &[CalibrationPoint]) -> Result<AxisFit, Cel
         )));
     }
     let gain = sxy / sxx;
-    let r = if syy > 0.0 { sxy / (sxx * syy).sqrt() } else { 1.0 };
+    let r = if syy > 0.0 {
+        sxy / (sxx * syy).sqrt()
+    } else {
+        1.0
+    };
     Ok(AxisFit {
         axis,
         gain,
@@ -184,7 +209,11 @@ mod tests {
             .lines()
             .map(|l| {
                 let f: Vec<&str> = l.split(',').collect();
-                if f.len() == 4 { format!("{},{},{}\n", f[0], f[1], f[3]) } else { format!("{l}\n") }
+                if f.len() == 4 {
+                    format!("{},{},{}\n", f[0], f[1], f[3])
+                } else {
+                    format!("{l}\n")
+                }
             })
             .collect();
         let f = fit_all(&parse_csv(&text).unwrap()).unwrap()[0];
@@ -199,7 +228,11 @@ mod tests {
         for axis in 0..3 {
             for k in 1..6 {
                 let a = k as f64 * 2.0;
-                pts.push(CalibrationPoint { axis, applied: a, recorded: (0.4 + 0.01 * axis as f64) * a + 0.05 });
+                pts.push(CalibrationPoint {
+                    axis,
+                    applied: a,
+                    recorded: (0.4 + 0.01 * axis as f64) * a + 0.05,
+                });
             }
         }
         for f in fit_all(&pts).unwrap() {
@@ -213,10 +246,19 @@ mod tests {
     #[test]
     fn bad_files_are_rejected() {
         assert!(parse_csv("").is_err());
-        assert!(parse_csv("axis,recorded_N\nz,1").unwrap_err().to_string().contains("applied_N"));
-        let e = parse_csv("axis,applied_N,recorded_N\nq,1,2").unwrap_err().to_string();
+        assert!(
+            parse_csv("axis,recorded_N\nz,1")
+                .unwrap_err()
+                .to_string()
+                .contains("applied_N")
+        );
+        let e = parse_csv("axis,applied_N,recorded_N\nq,1,2")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("line 2") && e.contains("`q`"), "{e}");
-        let e = parse_csv("axis,applied_N,recorded_N\nz,abc,2").unwrap_err().to_string();
+        let e = parse_csv("axis,applied_N,recorded_N\nz,abc,2")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("abc"), "{e}");
         let pts = parse_csv("axis,applied_N,recorded_N\nz,1,2\nz,1,3").unwrap();
         assert!(fit_axis(2, &pts).unwrap_err().to_string().contains("equal"));

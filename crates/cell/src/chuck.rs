@@ -109,10 +109,22 @@ impl VacuumChuck {
     /// Checks every parameter; errors name the value and the allowed range.
     pub fn validated(self) -> Result<Self, CellError> {
         in_range("chuck diameter (mm)", self.diameter, 1.0, 2000.0, "mm")?;
-        in_range("vacuum (N/mm²)", self.vacuum, 0.0, 0.101325, "N/mm² (≤ 1 atm)")?;
+        in_range(
+            "vacuum (N/mm²)",
+            self.vacuum,
+            0.0,
+            0.101325,
+            "N/mm² (≤ 1 atm)",
+        )?;
         in_range("ring friction", self.ring_friction, 0.0, 5.0, "")?;
         for r in self.ring_radii {
-            in_range("ring radius (mm)", r, 0.0, 0.5 * self.diameter, "mm (inside the chuck)")?;
+            in_range(
+                "ring radius (mm)",
+                r,
+                0.0,
+                0.5 * self.diameter,
+                "mm (inside the chuck)",
+            )?;
         }
         positive("bowl mass (kg)", self.bowl_mass, "kg")?;
         Ok(self)
@@ -180,7 +192,11 @@ impl VacuumChuck {
         ]
         .into_iter()
         .find(|&(_, l, cap)| l > cap)
-        .map(|(mode, load, capacity)| SlipEvent { mode, load, capacity })
+        .map(|(mode, load, capacity)| SlipEvent {
+            mode,
+            load,
+            capacity,
+        })
     }
 }
 
@@ -248,16 +264,33 @@ mod tests {
         let cap = c.capacity(&load(0.0, press, 0.0, 0.0));
         assert!((cap.sliding - 0.6 * (c.vacuum_force() + 14.7)).abs() < 1e-9);
         assert_eq!(c.check(&load(cap.sliding * 0.999, press, 0.0, 0.0)), None);
-        let e = c.check(&load(cap.sliding * 1.001, press, 0.0, 0.0)).unwrap();
+        let e = c
+            .check(&load(cap.sliding * 1.001, press, 0.0, 0.0))
+            .unwrap();
         assert_eq!(e.mode, SlipMode::Sliding);
         assert!((e.capacity - cap.sliding).abs() < 1e-9);
         // Tipping about the outer ring.
         assert_eq!(c.check(&load(0.0, press, cap.tipping * 0.999, 0.0)), None);
-        assert_eq!(c.check(&load(0.0, press, cap.tipping * 1.001, 0.0)).unwrap().mode, SlipMode::Tipping);
+        assert_eq!(
+            c.check(&load(0.0, press, cap.tipping * 1.001, 0.0))
+                .unwrap()
+                .mode,
+            SlipMode::Tipping
+        );
         // Twisting.
-        assert_eq!(c.check(&load(0.0, press, 0.0, cap.twisting * 1.001)).unwrap().mode, SlipMode::Twisting);
+        assert_eq!(
+            c.check(&load(0.0, press, 0.0, cap.twisting * 1.001))
+                .unwrap()
+                .mode,
+            SlipMode::Twisting
+        );
         // Lift-off when pulling harder than the vacuum.
-        assert_eq!(c.check(&load(0.0, c.vacuum_force() + 1.0, 0.0, 0.0)).unwrap().mode, SlipMode::LiftOff);
+        assert_eq!(
+            c.check(&load(0.0, c.vacuum_force() + 1.0, 0.0, 0.0))
+                .unwrap()
+                .mode,
+            SlipMode::LiftOff
+        );
         // Pressing down raises the sliding capacity.
         let hard = c.capacity(&load(0.0, -100.0, 0.0, 0.0));
         assert!(hard.sliding > cap.sliding);
@@ -281,7 +314,11 @@ mod tests {
             force: Vector3::new(0.0, 0.0, 10.0), // wood pushes the tool up
             ..ContactWrench::NONE
         };
-        let l = c.load_from_contact(&w, &Point3::new(100.0, 0.0, 150.0), &Point3::new(0.0, 0.0, 80.0));
+        let l = c.load_from_contact(
+            &w,
+            &Point3::new(100.0, 0.0, 150.0),
+            &Point3::new(0.0, 0.0, 80.0),
+        );
         assert!((l.force.z - (-10.0 - 1.5 * GRAVITY)).abs() < 1e-9);
         // −10 N (down) at x = 100 mm: moment about y = x·F_z... (r × F)_y = z·Fx − x·Fz = 1000.
         assert!((l.moment.y - 1000.0).abs() < 1e-9);

@@ -41,7 +41,9 @@ impl ToolGravity {
     pub fn new(mass: f64, com: Vector3<f64>) -> Result<Self, CellError> {
         non_negative("tool mass (kg)", mass, "kg")?;
         if com.iter().any(|c| !c.is_finite()) {
-            return Err(CellError::BadData("tool centre of mass must be finite".into()));
+            return Err(CellError::BadData(
+                "tool centre of mass must be finite".into(),
+            ));
         }
         Ok(Self {
             mass,
@@ -86,7 +88,9 @@ pub struct GravityEstimate {
 /// Estimates mass, COM and sensor offsets from static readings `(orientation, reading)`
 /// (see the module docs). Errors when fewer than three orientations are given or their
 /// gravity directions do not span space (ill-conditioned).
-pub fn estimate_tool_gravity(samples: &[(UnitQuaternion<f64>, Wrench)]) -> Result<GravityEstimate, CellError> {
+pub fn estimate_tool_gravity(
+    samples: &[(UnitQuaternion<f64>, Wrench)],
+) -> Result<GravityEstimate, CellError> {
     let n = samples.len();
     if n < 3 {
         return Err(CellError::BadData(format!(
@@ -98,7 +102,11 @@ pub fn estimate_tool_gravity(samples: &[(UnitQuaternion<f64>, Wrench)]) -> Resul
     let mut am = DMatrix::zeros(3 * n, 6);
     let mut bm = DVector::zeros(3 * n);
     for (k, (q, w)) in samples.iter().enumerate() {
-        if w.force.iter().chain(w.moment.iter()).any(|v| !v.is_finite()) {
+        if w.force
+            .iter()
+            .chain(w.moment.iter())
+            .any(|v| !v.is_finite())
+        {
             return Err(CellError::BadData(format!("reading {k} is not finite")));
         }
         let g = q.inverse_transform_vector(&GRAVITY_MM_S2) * 1e-3;
@@ -125,13 +133,16 @@ pub fn estimate_tool_gravity(samples: &[(UnitQuaternion<f64>, Wrench)]) -> Resul
                 "the orientations do not make the tool's mass, COM and offsets observable (gravity directions nearly coplanar)".into(),
             ));
         }
-        svd.solve(b, 1e-12 * max).map_err(|e| CellError::BadData(e.to_string()))
+        svd.solve(b, 1e-12 * max)
+            .map_err(|e| CellError::BadData(e.to_string()))
     };
     let xf = solve(&af, &bf)?;
     let xm = solve(&am, &bm)?;
     let mass = xf[0];
     if mass.abs() < 1e-9 {
-        return Err(CellError::BadData("estimated tool mass is zero; the COM is undetermined".into()));
+        return Err(CellError::BadData(
+            "estimated tool mass is zero; the COM is undetermined".into(),
+        ));
     }
     let p = Vector3::new(xm[0], xm[1], xm[2]);
     let rf = &af * &xf - &bf;
@@ -152,10 +163,16 @@ pub fn estimate_tool_gravity(samples: &[(UnitQuaternion<f64>, Wrench)]) -> Resul
 mod tests {
     use super::*;
     use crate::rng::SplitMix64;
-    use crate::sensor::{CalibrationChain, Jr3Filter, Jr3Sensor, Jr3Spec, SensorInput, ToolInertia};
+    use crate::sensor::{
+        CalibrationChain, Jr3Filter, Jr3Sensor, Jr3Spec, SensorInput, ToolInertia,
+    };
 
     fn random_orientation(g: &mut SplitMix64) -> UnitQuaternion<f64> {
-        UnitQuaternion::from_euler_angles(g.uniform(-3.0, 3.0), g.uniform(-1.4, 1.4), g.uniform(-3.0, 3.0))
+        UnitQuaternion::from_euler_angles(
+            g.uniform(-3.0, 3.0),
+            g.uniform(-1.4, 1.4),
+            g.uniform(-3.0, 3.0),
+        )
     }
 
     /// Reads the simulated JR3 at rest at `q`: 200 samples at 1 kHz through the 7.8 Hz
@@ -170,8 +187,18 @@ mod tests {
     }
 
     fn sensor(seed: u64) -> Jr3Sensor {
-        let spec = Jr3Spec { filter: Jr3Filter::Hz7_8, ..Jr3Spec::default() };
-        Jr3Sensor::new(spec, CalibrationChain::thesis(), ToolInertia::thesis_sander(), 1e-3, seed).unwrap()
+        let spec = Jr3Spec {
+            filter: Jr3Filter::Hz7_8,
+            ..Jr3Spec::default()
+        };
+        Jr3Sensor::new(
+            spec,
+            CalibrationChain::thesis(),
+            ToolInertia::thesis_sander(),
+            1e-3,
+            seed,
+        )
+        .unwrap()
     }
 
     /// Property: compensation with the known mass and COM removes the tool's weight from
@@ -186,7 +213,10 @@ mod tests {
             let mut s = sensor(100 + k);
             let q = random_orientation(&mut g);
             let r = read(&mut s, q);
-            assert!((r.force.norm() - tool.mass * 9.81).abs() < 0.1, "the raw reading carries the weight");
+            assert!(
+                (r.force.norm() - tool.mass * 9.81).abs() < 0.1,
+                "the raw reading carries the weight"
+            );
             let c = comp.compensate(&r, &q);
             worst = worst.max(c.force.amax());
         }
@@ -207,8 +237,16 @@ mod tests {
             })
             .collect();
         let est = estimate_tool_gravity(&samples).unwrap();
-        assert!((est.tool.mass - tool.mass).abs() < 0.005, "mass {}", est.tool.mass);
-        assert!((est.tool.com - tool.com).norm() < 2.0, "com {:?}", est.tool.com);
+        assert!(
+            (est.tool.mass - tool.mass).abs() < 0.005,
+            "mass {}",
+            est.tool.mass
+        );
+        assert!(
+            (est.tool.com - tool.com).norm() < 2.0,
+            "com {:?}",
+            est.tool.com
+        );
         for k in 0..20 {
             let q = random_orientation(&mut g);
             let mut s = sensor(500 + k);
@@ -225,10 +263,12 @@ mod tests {
         truth.force_bias = Vector3::new(0.1, -0.2, 0.3);
         truth.moment_bias = Vector3::new(5.0, 1.0, -2.0);
         let mut g = SplitMix64::new(1);
-        let samples: Vec<_> = (0..6).map(|_| {
-            let q = random_orientation(&mut g);
-            (q, truth.static_load(&q))
-        }).collect();
+        let samples: Vec<_> = (0..6)
+            .map(|_| {
+                let q = random_orientation(&mut g);
+                (q, truth.static_load(&q))
+            })
+            .collect();
         let est = estimate_tool_gravity(&samples).unwrap();
         assert!((est.tool.mass - 1.2).abs() < 1e-9);
         assert!((est.tool.com - truth.com).norm() < 1e-7);

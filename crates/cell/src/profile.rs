@@ -22,8 +22,13 @@
 
 use crate::error::{CellError, finite, in_range, positive};
 
-/// Rim width (wall thickness at the rim) used unless set, mm.
-pub const DEFAULT_RIM_WIDTH: f64 = 12.0;
+/// Rim width (radial width of the rim's top face, and so the modelled wall thickness
+/// near the rim) used unless set, mm. Chosen thicker than a real bowl's 10–15 mm on
+/// purpose: contact "penetration" stands for the pad foam's compression, which reaches
+/// several mm under an edge-loaded pad, and a penalty contact needs the solid to be more
+/// than twice as thick as any penetration, or a deeply pressed point would find the
+/// outer surface closer and be pushed the wrong way.
+pub const DEFAULT_RIM_WIDTH: f64 = 30.0;
 
 /// The dimensions that define a bowl (thesis Fig. 3.12), mm.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,7 +79,13 @@ impl BowlDimensions {
         finite("rim diameter (mm)", self.rim_diameter)?;
         finite("depth (mm)", self.depth)?;
         finite("flat diameter (mm)", self.flat_diameter)?;
-        in_range("rim diameter (mm)", self.rim_diameter, f64::MIN_POSITIVE, 5000.0, "mm")?;
+        in_range(
+            "rim diameter (mm)",
+            self.rim_diameter,
+            f64::MIN_POSITIVE,
+            5000.0,
+            "mm",
+        )?;
         in_range("depth (mm)", self.depth, f64::MIN_POSITIVE, 2000.0, "mm")?;
         if self.flat_diameter < 0.0 {
             return Err(CellError::OutOfRange {
@@ -128,9 +139,6 @@ pub struct ProfileFoot {
     pub signed_distance: f64,
     /// The piece the closest point lies on.
     pub segment: ProfileSegment,
-    /// Ellipse parameter `t ∈ [0, π/2]` of the closest point on the wall
-    /// (`(r, z) = (a + A sin t, H − H cos t)`); 0 on the flat, π/2 on the rim pieces.
-    pub wall_parameter: f64,
 }
 
 /// The meridian profile of a bowl, with precomputed constants for fast queries.
@@ -147,6 +155,10 @@ pub struct BowlProfile {
     depth: f64,
     /// Outer radius `R + w`, mm.
     outer: f64,
+    /// `1/A`, 1/mm.
+    inv_semi_r: f64,
+    /// `1/H`, 1/mm.
+    inv_depth: f64,
 }
 
 impl BowlProfile {
@@ -162,6 +174,8 @@ impl BowlProfile {
             semi_r: rim - a,
             depth: dims.depth,
             outer: rim + dims.rim_width,
+            inv_semi_r: 1.0 / (rim - a),
+            inv_depth: 1.0 / dims.depth,
         })
     }
 
@@ -220,7 +234,7 @@ impl BowlProfile {
         if r <= self.a {
             0.0
         } else {
-            let u = ((r - self.a) / self.semi_r).min(1.0);
+            let u = ((r - self.a) * self.inv_semi_r).min(1.0);
             self.depth - self.depth * (1.0 - u * u).max(0.0).sqrt()
         }
     }
@@ -258,30 +272,30 @@ impl BowlProfile {
         // Flat segment z = 0, 0 ≤ r ≤ a.
         let fr = r.min(self.a);
         let mut best_d2 = (r - fr) * (r - fr) + z * z;
-        let mut best = (fr, 0.0, 0.0, 1.0, ProfileSegment::Flat, 0.0);
+        let mut best = (fr, 0.0, 0.0, 1.0, ProfileSegment::Flat);
         // Wall ellipse.
-        let (wr, wz, wnr, wnz, wt) = self.closest_on_wall(r, z);
+        let (wr, wz, wnr, wnz) = self.closest_on_wall(r, z);
         let d2 = (r - wr) * (r - wr) + (z - wz) * (z - wz);
         if d2 < best_d2 {
             best_d2 = d2;
-            best = (wr, wz, wnr, wnz, ProfileSegment::Wall, wt);
+            best = (wr, wz, wnr, wnz, ProfileSegment::Wall);
         }
         // Rim top z = H, R ≤ r ≤ R + w.
         let tr = r.clamp(self.rim, self.outer);
         let d2 = (r - tr) * (r - tr) + (z - self.depth) * (z - self.depth);
         if d2 < best_d2 {
             best_d2 = d2;
-            best = (tr, self.depth, 0.0, 1.0, ProfileSegment::RimTop, std::f64::consts::FRAC_PI_2);
+            best = (tr, self.depth, 0.0, 1.0, ProfileSegment::RimTop);
         }
         // Outer wall r = R + w, z ≤ H.
         let oz = z.min(self.depth);
         let d2 = (r - self.outer) * (r - self.outer) + (z - oz) * (z - oz);
         if d2 < best_d2 {
             best_d2 = d2;
-            best = (self.outer, oz, 1.0, 0.0, ProfileSegment::OuterWall, std::f64::consts::FRAC_PI_2);
+            best = (self.outer, oz, 1.0, 0.0, ProfileSegment::OuterWall);
         }
         let d = best_d2.sqrt();
-        let (pr, pz, mut nr, mut nz, segment, t) = best;
+        let (pr, pz, mut nr, mut nz, segment) = best;
         // Off the piece's interior (at a corner) the normal is the direction to the point.
         if d > 1e-9 {
             let (dr, dz) = ((r - pr) / d, (z - pz) / d);
@@ -298,23 +312,24 @@ impl BowlProfile {
             normal_z: nz,
             signed_distance: if air { d } else { -d },
             segment,
-            wall_parameter: t,
         }
     }
 
-    /// Foot point on the wall quadrant and its outward normal: `(r, z, n_r, n_z, t)`.
+    /// Foot point on the wall quadrant and its outward normal: `(r, z, n_r, n_z)`.
     #[inline]
-    fn closest_on_wall(&self, r: f64, z: f64) -> (f64, f64, f64, f64, f64) {
+    fn closest_on_wall(&self, r: f64, z: f64) -> (f64, f64, f64, f64) {
         let (ea, eh) = (self.semi_r, self.depth);
+        let (ia, ih) = (self.inv_semi_r, self.inv_depth);
         let u = r - self.a;
         let w = z - self.depth;
         // Initial guess (sin t, cos t) from the scaled coordinates, clamped to the quadrant.
-        let mut s = (u / ea).max(0.0);
-        let mut c = (-w / eh).max(0.0);
-        let n = s.hypot(c);
-        if n > 1e-300 {
-            s /= n;
-            c /= n;
+        let mut s = (u * ia).max(0.0);
+        let mut c = (-w * ih).max(0.0);
+        let n2 = s * s + c * c;
+        if n2 > 1e-300 {
+            let inv = 1.0 / n2.sqrt();
+            s *= inv;
+            c *= inv;
         } else {
             s = std::f64::consts::FRAC_1_SQRT_2;
             c = s;
@@ -325,38 +340,51 @@ impl BowlProfile {
             let (tu, tw) = (ea * c, eh * s);
             let g1 = du * tu + dw * tw;
             let tt = tu * tu + tw * tw;
-            let mut g2 = tt + du * (-pu) + dw * (-pw);
+            let mut g2 = tt - du * pu - dw * pw;
             if g2 <= 0.1 * tt {
                 g2 = tt;
             }
             let dt = (-g1 / g2).clamp(-0.5, 0.5);
-            // Rotate (s, c) by dt; cos/sin of the small step by Taylor series.
+            // Rotate (s, c) by dt; cos/sin of the small step by Taylor series (to dt⁷/dt⁸,
+            // exact to rounding for |dt| < 1e-2, renormalised anyway).
             let dt2 = dt * dt;
-            let sd = dt * (1.0 - dt2 / 6.0 * (1.0 - dt2 / 20.0 * (1.0 - dt2 / 42.0)));
-            let cd = 1.0 - dt2 / 2.0 * (1.0 - dt2 / 12.0 * (1.0 - dt2 / 30.0));
+            let sd = dt
+                * (1.0
+                    - dt2 * (1.0 / 6.0) * (1.0 - dt2 * (1.0 / 20.0) * (1.0 - dt2 * (1.0 / 42.0))));
+            let cd = 1.0 - dt2 * 0.5 * (1.0 - dt2 * (1.0 / 12.0) * (1.0 - dt2 * (1.0 / 30.0)));
             let (ns, nc) = (s * cd + c * sd, c * cd - s * sd);
             let (ns, nc) = if ns < 0.0 {
                 (0.0, 1.0)
             } else if nc < 0.0 {
                 (1.0, 0.0)
             } else {
-                let m = ns.hypot(nc);
-                (ns / m, nc / m)
+                let inv = 1.0 / (ns * ns + nc * nc).sqrt();
+                (ns * inv, nc * inv)
             };
-            let moved = (ns - s).abs() + (nc - c).abs();
             s = ns;
             c = nc;
-            if moved < 1e-13 {
+            // Quadratic convergence: the error left after a step of 1e-9 rad is ~1e-18.
+            if dt.abs() < 1e-9 {
                 break;
             }
         }
         let (pr, pz) = (self.a + ea * s, self.depth - eh * c);
         // Outward normal of the inner surface (into the cavity): −∇ of the ellipse's
-        // implicit function, i.e. −(u/A², w/H²) normalised.
-        let (gr, gz) = (-(ea * s) / (ea * ea), (eh * c) / (eh * eh));
-        let gn = gr.hypot(gz);
-        let t = s.atan2(c);
-        (pr, pz, gr / gn, gz / gn, t)
+        // implicit function, i.e. −(u/A², w/H²) normalised, = (−s/A, c/H) normalised.
+        let (gr, gz) = (-s * ia, c * ih);
+        let inv = 1.0 / (gr * gr + gz * gz).sqrt();
+        (pr, pz, gr * inv, gz * inv)
+    }
+
+    /// Ellipse parameter `t ∈ [0, π/2]` of a wall point `(r, z)`:
+    /// `atan2((r − a)/A, (H − z)/H)`, clamped (0 on the flat, π/2 at the rim).
+    pub fn wall_parameter_of(&self, r: f64, z: f64) -> f64 {
+        let s = ((r - self.a) / self.semi_r).max(0.0);
+        let c = ((self.depth - z) / self.depth).max(0.0);
+        if s == 0.0 && c == 0.0 {
+            return std::f64::consts::FRAC_PI_2;
+        }
+        s.atan2(c)
     }
 }
 
@@ -404,7 +432,10 @@ mod tests {
         assert!(m.contains("depth") && m.contains("-5"), "{m}");
         let e = BowlDimensions::new(370.0, 148.0, 400.0).unwrap_err();
         let m = e.to_string();
-        assert!(m.contains("flat diameter = 400") && m.contains("370"), "{m}");
+        assert!(
+            m.contains("flat diameter = 400") && m.contains("370"),
+            "{m}"
+        );
         let e = BowlDimensions::new(f64::NAN, 148.0, 72.0).unwrap_err();
         let m = e.to_string();
         assert!(m.contains("rim diameter") && m.contains("NaN"), "{m}");
@@ -423,7 +454,10 @@ mod tests {
             let pts = [
                 (f * p.flat_radius(), 0.0),
                 p.wall_point(f * std::f64::consts::FRAC_PI_2),
-                (p.rim_radius() + f * (p.outer_radius() - p.rim_radius()), p.depth()),
+                (
+                    p.rim_radius() + f * (p.outer_radius() - p.rim_radius()),
+                    p.depth(),
+                ),
                 (p.outer_radius(), p.depth() - f * 400.0),
             ];
             for (pr, pz) in pts {

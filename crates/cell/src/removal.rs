@@ -6,9 +6,9 @@
 //! Preston: the removal depth rate is `dh/dt = k·p·v` (k: Preston coefficient of the
 //! local wood, mm²/N; p: contact pressure, N/mm²; v: sliding speed, mm/s). A pad point
 //! standing for area `a` removes the volume `ΔV = k·p·v·a·Δt` (mm³) in a step; the grid
-//! spreads it evenly over the cells whose centres lie within the point's patch radius
-//! `√(a/π)` (in surface distance), so volume is conserved exactly and the sparse pad
-//! samples leave no false gaps.
+//! spreads it over the cells within a kernel of radius `2√(a/π)` (about the sample
+//! spacing) with weights `(1 − d²/h²)²`, normalised so volume is conserved exactly and
+//! the sparse pad samples leave no false gaps.
 //!
 //! # Grid
 //!
@@ -79,7 +79,14 @@ impl RemovalMap {
         let profile = *bowl.profile();
         let a = profile.flat_radius();
         let arc: Vec<f64> = (0..TABLE)
-            .map(|i| meridian_of(&profile, ProfileSegment::Wall, 0.0, FRAC_PI_2 * i as f64 / (TABLE - 1) as f64) - a)
+            .map(|i| {
+                meridian_of(
+                    &profile,
+                    ProfileSegment::Wall,
+                    0.0,
+                    FRAC_PI_2 * i as f64 / (TABLE - 1) as f64,
+                ) - a
+            })
             .collect();
         let length = a + arc[TABLE - 1];
         let n_rows = (length / cell_size).ceil() as usize;
@@ -92,7 +99,10 @@ impl RemovalMap {
             let radius = radius_at_meridian(&profile, &arc, centre);
             let count = ((TAU * radius / cell_size).ceil() as usize).max(6);
             // Exact ring area between lo and hi: ∫ 2π r dm, by Simpson's rule.
-            let (r0, r1) = (radius_at_meridian(&profile, &arc, lo), radius_at_meridian(&profile, &arc, hi));
+            let (r0, r1) = (
+                radius_at_meridian(&profile, &arc, lo),
+                radius_at_meridian(&profile, &arc, hi),
+            );
             let ring = TAU * (hi - lo) * (r0 + 4.0 * radius + r1) / 6.0;
             rows.push(Row {
                 start,
@@ -128,13 +138,14 @@ impl RemovalMap {
         self.depth.iter_mut().for_each(|d| *d = 0.0);
     }
 
-    /// Meridian coordinate of a surface point from its profile piece, nominal foot
-    /// radius and wall parameter (as in [`crate::SurfaceSample`]); `None` off the inner
-    /// surface (rim top, outer wall).
-    pub fn meridian(&self, segment: ProfileSegment, foot_radius: f64, wall_parameter: f64) -> Option<f64> {
+    /// Meridian coordinate of a surface point from its profile piece and profile foot
+    /// point `(r, z)` (as in [`crate::SurfaceSample`]); `None` off the inner surface
+    /// (rim top, outer wall).
+    pub fn meridian(&self, segment: ProfileSegment, profile_r: f64, profile_z: f64) -> Option<f64> {
         match segment {
-            ProfileSegment::Flat => Some(foot_radius.min(self.profile.flat_radius())),
+            ProfileSegment::Flat => Some(profile_r.min(self.profile.flat_radius())),
             ProfileSegment::Wall => {
+                let wall_parameter = self.profile.wall_parameter_of(profile_r, profile_z);
                 let x = (wall_parameter / FRAC_PI_2).clamp(0.0, 1.0) * (TABLE - 1) as f64;
                 let i = (x as usize).min(TABLE - 2);
                 let f = x - i as f64;
@@ -144,50 +155,64 @@ impl RemovalMap {
         }
     }
 
-    /// Adds the removal volume `volume` (mm³) of a patch of radius `patch_radius` (mm)
-    /// centred at meridian `m` (mm) and azimuth `theta` (rad), spread evenly over the
-    /// cells whose centres lie within the patch (or the containing cell). Allocation-free.
-    pub fn deposit_volume(&mut self, m: f64, theta: f64, patch_radius: f64, volume: f64) {
-        if !(volume > 0.0) || !m.is_finite() || !theta.is_finite() {
+    /// Adds the removal volume `volume` (mm³) deposited around meridian `m` (mm), radius
+    /// `r` (mm, the point's distance from the axis) and azimuth `theta` (rad), spread over
+    /// the cells within `kernel_radius` (mm) with weights `(1 − d²/h²)²` (d: distance
+    /// between cell centre and point, `d² = Δm² + 4·r·r_j·sin²(Δθ/2)`, exact on the flat),
+    /// normalised by the weighted cell area so the volume is conserved exactly. When no
+    /// cell centre is in reach the containing cell takes it all. Allocation-free.
+    pub fn deposit_volume(&mut self, m: f64, r: f64, theta: f64, kernel_radius: f64, volume: f64) {
+        if !(volume > 0.0) || !m.is_finite() || !theta.is_finite() || !r.is_finite() {
             return;
         }
         let m = m.clamp(0.0, self.length);
+        let r = r.max(0.0);
         let theta = theta.rem_euclid(TAU);
-        let j_lo = ((m - patch_radius) / self.cell_size).floor().max(0.0) as usize;
-        let j_hi = (((m + patch_radius) / self.cell_size).floor() as usize).min(self.rows.len() - 1);
-        let r2 = patch_radius * patch_radius;
-        // Pass 1: area of the cells hit; pass 2: add depth = volume / area.
-        let mut area = 0.0;
+        let h2 = kernel_radius * kernel_radius;
+        let j_lo = ((m - kernel_radius) / self.cell_size).floor().max(0.0) as usize;
+        let j_hi = (((m + kernel_radius) / self.cell_size).floor().max(0.0) as usize)
+            .min(self.rows.len() - 1);
+        // Pass 1: Σ weight·area; pass 2: add weight·volume/Σ.
+        let mut total = 0.0;
         for pass in 0..2 {
-            let dh = if pass == 1 { volume / area } else { 0.0 };
+            let scale = if pass == 1 { volume / total } else { 0.0 };
             for j in j_lo..=j_hi {
                 let row = self.rows[j];
                 let dm = row.centre - m;
-                let rest = r2 - dm * dm;
-                if rest < 0.0 {
+                let rest = h2 - dm * dm;
+                if rest <= 0.0 {
                     continue;
                 }
                 let pitch = TAU / row.count as f64;
-                // Arc half-width in azimuth, radians; whole row near the pole.
-                let half = if row.radius * pitch * (row.count as f64) <= 2.0 * rest.sqrt() {
+                let rr = 4.0 * r * row.radius;
+                let x = if rr > 0.0 { rest / rr } else { 2.0 };
+                let half = if x >= 1.0 {
                     std::f64::consts::PI
                 } else {
-                    (rest.sqrt() / row.radius.max(1e-9)).min(std::f64::consts::PI)
+                    2.0 * x.sqrt().asin()
                 };
                 let i_lo = ((theta - half) / pitch - 0.5).ceil() as i64;
                 let i_hi = ((theta + half) / pitch - 0.5).floor() as i64;
                 let n = (i_hi - i_lo + 1).clamp(0, row.count as i64);
                 for k in 0..n {
-                    let i = (i_lo + k).rem_euclid(row.count as i64) as usize;
+                    let idx = i_lo + k;
+                    let dth = (idx as f64 + 0.5) * pitch - theta;
+                    let sh = (0.5 * dth).sin();
+                    let d2 = dm * dm + rr * sh * sh;
+                    let q = 1.0 - d2 / h2;
+                    if q <= 0.0 {
+                        continue;
+                    }
+                    let w = q * q;
+                    let i = idx.rem_euclid(row.count as i64) as usize;
                     if pass == 0 {
-                        area += row.cell_area;
+                        total += w * row.cell_area;
                     } else {
-                        self.depth[row.start + i] += dh;
+                        self.depth[row.start + i] += w * scale;
                     }
                 }
             }
-            if pass == 0 && area <= 0.0 {
-                // The patch falls between cell centres: use the containing cell.
+            if pass == 0 && total <= 0.0 {
                 let j = ((m / self.cell_size) as usize).min(self.rows.len() - 1);
                 let row = self.rows[j];
                 let i = ((theta / (TAU / row.count as f64)) as usize).min(row.count - 1);
@@ -201,16 +226,25 @@ impl RemovalMap {
     /// (Preston's law per pad point; see the module docs). Allocation-free.
     pub fn deposit(&mut self, sander: &SanderContact, dt: f64) {
         let a = sander.sample_area();
-        let patch = (a / std::f64::consts::PI).sqrt();
+        // Kernel radius: twice the radius of a sample's own patch (≈ the sample spacing),
+        // so neighbouring samples' kernels overlap and the depth map has no sampling holes.
+        let kernel = 2.0 * (a / std::f64::consts::PI).sqrt();
         for p in sander.points() {
             if p.pressure <= 0.0 {
                 continue;
             }
-            let Some(m) = self.meridian(p.segment, p.foot_radius, p.wall_parameter) else {
+            let Some(m) = self.meridian(p.segment, p.profile_r, p.profile_z) else {
                 continue;
             };
             let theta = p.surface_point.y.atan2(p.surface_point.x);
-            self.deposit_volume(m, theta, patch, p.preston * p.pressure * p.slide_speed * a * dt);
+            let r = p.surface_point.x.hypot(p.surface_point.y);
+            self.deposit_volume(
+                m,
+                r,
+                theta,
+                kernel,
+                p.preston * p.pressure * p.slide_speed * a * dt,
+            );
         }
     }
 
@@ -239,8 +273,16 @@ impl RemovalMap {
                 }
             }
         }
-        let mean = if covered > 0.0 { vol_cov / covered } else { 0.0 };
-        let var = if covered > 0.0 { (s2 / covered - mean * mean).max(0.0) } else { 0.0 };
+        let mean = if covered > 0.0 {
+            vol_cov / covered
+        } else {
+            0.0
+        };
+        let var = if covered > 0.0 {
+            (s2 / covered - mean * mean).max(0.0)
+        } else {
+            0.0
+        };
         Ok(RemovalStats {
             surface_area: total,
             coverage: covered / total,
@@ -262,7 +304,11 @@ fn radius_at_meridian(profile: &BowlProfile, arc: &[f64], m: f64) -> f64 {
     // Binary search in the arc table, linear interpolation of t.
     let i = arc.partition_point(|&x| x < s).clamp(1, arc.len() - 1);
     let (s0, s1) = (arc[i - 1], arc[i]);
-    let f = if s1 > s0 { ((s - s0) / (s1 - s0)).clamp(0.0, 1.0) } else { 0.0 };
+    let f = if s1 > s0 {
+        ((s - s0) / (s1 - s0)).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let t = FRAC_PI_2 * ((i - 1) as f64 + f) / (arc.len() - 1) as f64;
     profile.wall_point(t).0
 }
@@ -275,7 +321,7 @@ mod tests {
     use arm::Pose;
 
     /// Property: the grid's cells tile the inner surface (total area = the analytic area
-    /// of a bowl with a hemispherical wall: πa² + 2πA·(πa/2 + A)... checked on a circle).
+    /// of a bowl with a circular wall).
     #[test]
     fn cells_tile_the_surface() {
         // Circular wall: R = 150, a = 50, A = H = 100. Surface = πa² + ∫ 2π r ds over the
@@ -286,7 +332,11 @@ mod tests {
         let s = map.stats(0.0).unwrap();
         let pi = std::f64::consts::PI;
         let exact = pi * 2500.0 + 2.0 * pi * 100.0 * (50.0 * pi / 2.0 + 100.0);
-        assert!((s.surface_area - exact).abs() / exact < 1e-4, "{} vs {exact}", s.surface_area);
+        assert!(
+            (s.surface_area - exact).abs() / exact < 1e-4,
+            "{} vs {exact}",
+            s.surface_area
+        );
         assert_eq!(s.coverage, 0.0);
     }
 
@@ -296,14 +346,22 @@ mod tests {
         let b = NominalBowl::new(BowlDimensions::NOMINAL, Pose::identity()).unwrap();
         let mut map = RemovalMap::new(&b, 2.0).unwrap();
         let mut total = 0.0;
-        for (k, m) in [0.0, 0.3, 5.0, 36.0, 100.0, 250.0, map.meridian_length()].iter().enumerate() {
-            map.deposit_volume(*m, k as f64 * 1.1 - 3.0, 4.0, 1.5);
+        for (k, m) in [0.0, 0.3, 5.0, 36.0, 100.0, 250.0, map.meridian_length()]
+            .iter()
+            .enumerate()
+        {
+            let r = radius_at_meridian(&map.profile, &map.arc, *m);
+            map.deposit_volume(*m, r, k as f64 * 1.1 - 3.0, 4.0, 1.5);
             total += 1.5;
-            // Tiny patch: the containing cell.
-            map.deposit_volume(*m, 0.2, 0.1, 0.5);
+            // Tiny kernel: the containing cell.
+            map.deposit_volume(*m, r, 0.2, 0.1, 0.5);
             total += 0.5;
         }
         let s = map.stats(0.0).unwrap();
-        assert!((s.volume - total).abs() < 1e-9 * total, "{} vs {total}", s.volume);
+        assert!(
+            (s.volume - total).abs() < 1e-9 * total,
+            "{} vs {total}",
+            s.volume
+        );
     }
 }

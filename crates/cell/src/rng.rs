@@ -45,6 +45,15 @@ impl SplitMix64 {
         (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
     }
 
+    /// Two independent standard normal deviates (both of a Box–Muller pair).
+    pub fn normal_pair(&mut self) -> (f64, f64) {
+        let u1 = 1.0 - self.next_f64();
+        let u2 = self.next_f64();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
+        (r * c, r * s)
+    }
+
     /// A generator for an independent sub-stream (e.g. one per model part), derived
     /// from this one's next output, so adding a part never shifts another's numbers.
     pub fn fork(&mut self) -> Self {

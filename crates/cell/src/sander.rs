@@ -37,7 +37,7 @@
 use arm::Pose;
 use nalgebra::{Point3, Vector3};
 
-use crate::bowl::BowlSurface;
+use crate::bowl::{BowlSurface, SurfaceSample};
 use crate::error::{CellError, in_range, non_negative, positive};
 use crate::profile::ProfileSegment;
 
@@ -101,12 +101,17 @@ pub struct PadModel {
     pub rings: usize,
     /// Points in the innermost ring m (ring j has m(2j+1)).
     pub points_in_first_ring: usize,
+    /// Split the cells the contact front crosses into 2×2 sub-cells (one level).
+    pub refine_fronts: bool,
 }
 
 impl Default for PadModel {
-    /// The 3M 3" pad; 5 rings × 3 → 75 sample points (see `sampling_convergence` test:
-    /// force within 1 % of a 3456-point reference on the worst case, partial contact of a
-    /// tilted pad on the curved wall).
+    /// The 3M 3" pad. Sampling: 4 rings with 4, 12, 20, 28 cells (64 in all, ≈ 8.4 mm
+    /// apart), fronts refined. On the wall at 10 N with edge contacts of 5–20° tilt the
+    /// force stays within 6 % of a 3456-cell reference over a whole orbit (test
+    /// `partial_contact_and_sampling_convergence`; flat contacts within 1–2 %), at a
+    /// fifth of the 100-cell cost that would bring it to ≈ 4 %. A pad straddling the
+    /// rim's square corner is the weak case (errors up to ≈ 40 %): use ≥ 12 rings there.
     fn default() -> Self {
         Self {
             radius: 38.0,
@@ -116,8 +121,9 @@ impl Default for PadModel {
             damping_time: 2.5e-4,
             viscous_friction: 5e-5,
             stiction_velocity: 5.0,
-            rings: 5,
-            points_in_first_ring: 3,
+            rings: 4,
+            points_in_first_ring: 4,
+            refine_fronts: true,
         }
     }
 }
@@ -143,7 +149,13 @@ impl SanderModel {
         non_negative("viscous friction (s/mm)", p.viscous_friction, "s/mm")?;
         positive("stiction velocity (mm/s)", p.stiction_velocity, "mm/s")?;
         in_range("pad rings", p.rings as f64, 1.0, 64.0, "")?;
-        in_range("points in the first ring", p.points_in_first_ring as f64, 1.0, 64.0, "")?;
+        in_range(
+            "points in the first ring",
+            p.points_in_first_ring as f64,
+            1.0,
+            64.0,
+            "",
+        )?;
         let o = &self.orbit;
         in_range("orbit speed (rpm)", o.speed_rpm, 0.0, 30_000.0, "rpm")?;
         in_range("orbit diameter (mm)", o.orbit_diameter, 0.0, 20.0, "mm")?;
@@ -215,6 +227,23 @@ impl ContactWrench {
     }
 }
 
+/// One sample cell of the pad face: an annular sector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PadCell {
+    /// Centroid offset from the pad centre, pad frame, mm.
+    x: f64,
+    /// Centroid offset from the pad centre, pad frame, mm.
+    y: f64,
+    /// Unit radial direction of the cell (cos α, sin α).
+    radial: (f64, f64),
+    /// Radial width, mm.
+    dr: f64,
+    /// Tangential width at the centroid, mm.
+    dt: f64,
+    /// Largest half-spread of the penetration over the cell, `½√(dr² + dt²)`, mm.
+    reach: f64,
+}
+
 /// Per-point contact state of the last evaluation (what material removal needs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PadPointState {
@@ -228,10 +257,10 @@ pub struct PadPointState {
     pub preston: f64,
     /// Profile piece of the contact point.
     pub segment: ProfileSegment,
-    /// Nominal-profile wall parameter of the contact point (see [`crate::SurfaceSample`]).
-    pub wall_parameter: f64,
-    /// Nominal-profile foot radius, mm.
-    pub foot_radius: f64,
+    /// Profile foot radius of the contact point, mm (see [`crate::SurfaceSample`]).
+    pub profile_r: f64,
+    /// Profile foot height of the contact point, mm.
+    pub profile_z: f64,
 }
 
 impl PadPointState {
@@ -241,8 +270,8 @@ impl PadPointState {
         slide_speed: 0.0,
         preston: 0.0,
         segment: ProfileSegment::Flat,
-        wall_parameter: 0.0,
-        foot_radius: 0.0,
+        profile_r: 0.0,
+        profile_z: 0.0,
     };
 }
 
@@ -250,8 +279,8 @@ impl PadPointState {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SanderContact {
     model: SanderModel,
-    /// Pad-plane sample offsets (x, y) from the pad centre, mm.
-    samples: Vec<(f64, f64)>,
+    /// Pad-plane sample cells.
+    samples: Vec<PadCell>,
     /// Area each sample stands for, mm².
     sample_area: f64,
     points: Vec<PadPointState>,
@@ -300,7 +329,11 @@ impl SanderContact {
 
     /// Evaluates the pad's contact with `bowl` for the tool state `tool` (see the module
     /// docs for the model). Allocation-free; cost ∝ number of sample points.
-    pub fn evaluate<S: BowlSurface + ?Sized>(&mut self, bowl: &S, tool: &ToolState) -> &ContactWrench {
+    pub fn evaluate<S: BowlSurface + ?Sized>(
+        &mut self,
+        bowl: &S,
+        tool: &ToolState,
+    ) -> &ContactWrench {
         let pad = &self.model.pad;
         let orbit = &self.model.orbit;
         // Tool in the bowl frame.
@@ -326,63 +359,85 @@ impl SanderContact {
         let mut moment = Vector3::zeros();
         let mut normal_sum = Vector3::zeros();
         let mut tangential_sum = Vector3::zeros();
-        let (mut in_contact, mut max_pen) = (0usize, 0.0f64);
+        let mut max_pen = 0.0f64;
         let a = self.sample_area;
-        let band = 0.0;
         // Quick reject: the whole pad (with orbit) is farther than its own size.
         let reach = pad.radius + e + 1.0;
-        let far = bowl
-            .query_within(&centre, reach)
-            .is_none();
-        for (k, &(sx, sy)) in self.samples.iter().enumerate() {
+        let far = bowl.query_within(&centre, reach).is_none();
+        let mut area_in_contact = 0.0;
+        let frame = CellFrame {
+            rm: *rm,
+            centre,
+            v_c,
+            w_b,
+            ecc,
+            v_orbit,
+            spin_rate,
+            spin: (cs, ss),
+        };
+        for (k, cell) in self.samples.iter().enumerate() {
             let state = &mut self.points[k];
             *state = PadPointState::IDLE;
             if far {
                 continue;
             }
-            let (rx, ry) = (cs * sx - ss * sy, ss * sx + cs * sy);
-            let local = Vector3::new(ecc.x + rx, ecc.y + ry, 0.0);
-            let v_local = v_orbit + Vector3::new(-spin_rate * ry, spin_rate * rx, 0.0);
-            let arm = rm * local;
-            let x = centre + arm;
-            let Some(s) = bowl.query_within(&x, band) else {
+            let Some(mut c) = cell_contact(
+                bowl,
+                pad,
+                &frame,
+                cell.x,
+                cell.y,
+                cell.radial,
+                cell.dr,
+                cell.dt,
+                a,
+            ) else {
                 continue;
             };
-            let pen = -s.signed_distance;
-            if pen <= 0.0 {
-                continue;
+            // Cells the contact front crosses are split in 2×2 sub-cells (one level), so
+            // fronts and edges (the rim's corner) are resolved where they are.
+            if c.fraction < 1.0 && pad.refine_fronts {
+                let (ur, ut) = cell.radial;
+                let (tr, tt) = (-ut, ur);
+                let mut sum = CellResult::ZERO;
+                for (sr, st) in [(-0.25, -0.25), (-0.25, 0.25), (0.25, -0.25), (0.25, 0.25)] {
+                    let (ox, oy) = (
+                        sr * cell.dr * ur + st * cell.dt * tr,
+                        sr * cell.dr * ut + st * cell.dt * tt,
+                    );
+                    if let Some(sub) = cell_contact(
+                        bowl,
+                        pad,
+                        &frame,
+                        cell.x + ox,
+                        cell.y + oy,
+                        cell.radial,
+                        0.5 * cell.dr,
+                        0.5 * cell.dt,
+                        0.25 * a,
+                    ) {
+                        sum.accumulate(&sub);
+                    }
+                }
+                if sum.fraction <= 0.0 {
+                    continue;
+                }
+                c = sum;
             }
-            let v = v_c + w_b.cross(&arm) + rm * v_local;
-            let n = s.normal;
-            let vn = v.dot(&n);
-            let wood = bowl.wood_at(&s.closest);
-            let k_s = 1.0 / (1.0 / pad.foam_modulus + 1.0 / wood.stiffness);
-            let bottom = (pen - pad.foam_thickness).max(0.0);
-            let p = (k_s * pen + pad.backing_modulus * bottom - pad.damping_time * k_s * vn).max(0.0);
-            if p <= 0.0 {
-                continue;
-            }
-            let vt = v - n * vn;
-            let speed = vt.norm();
-            let mu = wood.friction / (speed * speed + pad.stiction_velocity * pad.stiction_velocity).sqrt()
-                + pad.viscous_friction;
-            let f_n = n * (p * a);
-            let f_t = vt * (-p * a * mu);
-            let f = f_n + f_t;
-            force += f;
-            moment += arm.cross(&f);
-            normal_sum += f_n;
-            tangential_sum += f_t;
-            in_contact += 1;
-            max_pen = max_pen.max(pen);
+            force += c.force_n + c.force_t;
+            moment += c.moment;
+            normal_sum += c.force_n;
+            tangential_sum += c.force_t;
+            area_in_contact += c.fraction * a;
+            max_pen = max_pen.max(c.penetration);
             *state = PadPointState {
-                surface_point: s.closest,
-                pressure: p,
-                slide_speed: speed,
-                preston: wood.preston,
-                segment: s.segment,
-                wall_parameter: s.wall_parameter,
-                foot_radius: s.foot_radius,
+                surface_point: c.surface.closest,
+                pressure: c.pressure,
+                slide_speed: c.slide_speed,
+                preston: c.preston,
+                segment: c.surface.segment,
+                profile_r: c.surface.profile_r,
+                profile_z: c.surface.profile_z,
             };
         }
         self.wrench = ContactWrench {
@@ -390,21 +445,156 @@ impl SanderContact {
             moment: wb.transform_vector(&moment),
             normal_force: normal_sum.norm(),
             tangential_force: tangential_sum.norm(),
-            contact_area: in_contact as f64 * a,
-            contact_fraction: in_contact as f64 / n_total as f64,
+            contact_area: area_in_contact,
+            contact_fraction: area_in_contact / (a * n_total as f64),
             max_penetration: max_pen,
         };
         &self.wrench
     }
 }
 
-/// Equal-area pad samples: `n` equal-width rings, ring j with m(2j+1) points at its
-/// area-centroid radius `(2/3)(r₁³ − r₀³)/(r₁² − r₀²)`, alternate rings rotated by half
-/// a pitch. Returns the (x, y) offsets and the area per point.
-fn pad_samples(pad: &PadModel) -> (Vec<(f64, f64)>, f64) {
+/// The tool's motion in the bowl frame, shared by all cells of one evaluation.
+struct CellFrame {
+    rm: nalgebra::Matrix3<f64>,
+    centre: Point3<f64>,
+    v_c: Vector3<f64>,
+    w_b: Vector3<f64>,
+    ecc: Vector3<f64>,
+    v_orbit: Vector3<f64>,
+    spin_rate: f64,
+    spin: (f64, f64),
+}
+
+/// The contact of one (sub-)cell.
+#[derive(Clone, Copy)]
+struct CellResult {
+    force_n: Vector3<f64>,
+    force_t: Vector3<f64>,
+    moment: Vector3<f64>,
+    /// Contact fraction of the cell, relative to the *parent* cell's area when summed.
+    fraction: f64,
+    penetration: f64,
+    /// Mean pressure over the cell, N/mm².
+    pressure: f64,
+    slide_speed: f64,
+    preston: f64,
+    surface: SurfaceSample,
+}
+
+impl CellResult {
+    const ZERO: Self = Self {
+        force_n: Vector3::new(0.0, 0.0, 0.0),
+        force_t: Vector3::new(0.0, 0.0, 0.0),
+        moment: Vector3::new(0.0, 0.0, 0.0),
+        fraction: 0.0,
+        penetration: 0.0,
+        pressure: 0.0,
+        slide_speed: 0.0,
+        preston: 0.0,
+        surface: SurfaceSample {
+            signed_distance: 0.0,
+            normal: Vector3::new(0.0, 0.0, 1.0),
+            closest: Point3::new(0.0, 0.0, 0.0),
+            segment: ProfileSegment::Flat,
+            profile_r: 0.0,
+            profile_z: 0.0,
+        },
+    };
+
+    /// Adds a sub-cell (a quarter of the parent): forces add, fraction and pressure
+    /// average, the deepest sub-cell's surface data are kept.
+    fn accumulate(&mut self, sub: &CellResult) {
+        self.force_n += sub.force_n;
+        self.force_t += sub.force_t;
+        self.moment += sub.moment;
+        self.fraction += 0.25 * sub.fraction;
+        self.pressure += 0.25 * sub.pressure;
+        if sub.penetration >= self.penetration || self.slide_speed == 0.0 {
+            self.penetration = self.penetration.max(sub.penetration);
+            self.slide_speed = sub.slide_speed;
+            self.preston = sub.preston;
+            self.surface = sub.surface;
+        }
+    }
+}
+
+/// Contact of one pad cell centred at pad offset `(x, y)` with radial direction
+/// `radial`, widths `dr × dt` and area `area` (see the module docs).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn cell_contact<S: BowlSurface + ?Sized>(
+    bowl: &S,
+    pad: &PadModel,
+    f: &CellFrame,
+    x: f64,
+    y: f64,
+    radial: (f64, f64),
+    dr: f64,
+    dt: f64,
+    area: f64,
+) -> Option<CellResult> {
+    let (cs, ss) = f.spin;
+    let (rx, ry) = (cs * x - ss * y, ss * x + cs * y);
+    let local = Vector3::new(f.ecc.x + rx, f.ecc.y + ry, 0.0);
+    let v_local = f.v_orbit + Vector3::new(-f.spin_rate * ry, f.spin_rate * rx, 0.0);
+    let arm = f.rm * local;
+    let p_x = f.centre + arm;
+    let reach = 0.5 * (dr * dr + dt * dt).sqrt();
+    let s = bowl.query_within(&p_x, reach)?;
+    let pen = -s.signed_distance;
+    let n = s.normal;
+    // Penetration gradient over the pad plane, in the cell's radial/tangential axes.
+    let nl = f.rm.tr_mul(&n);
+    let (cr, sr) = (cs * radial.0 - ss * radial.1, ss * radial.0 + cs * radial.1);
+    let g_r = nl.x * cr + nl.y * sr;
+    let g_t = -nl.x * sr + nl.y * cr;
+    let (wr, wt) = (g_r * dr, g_t * dt);
+    let w = 0.5 * (wr * wr + wt * wt).sqrt();
+    // Mean positive penetration and contact fraction of the cell for a linear
+    // penetration field spread uniformly over ±w.
+    let (mean_pen, frac) = if pen >= w {
+        (pen, 1.0)
+    } else if pen <= -w {
+        return None;
+    } else {
+        let u = pen + w;
+        (u * u / (4.0 * w), u / (2.0 * w))
+    };
+    let v = f.v_c + f.w_b.cross(&arm) + f.rm * v_local;
+    let vn = v.dot(&n);
+    let wood = bowl.wood_at(&s.closest);
+    let k_s = 1.0 / (1.0 / pad.foam_modulus + 1.0 / wood.stiffness);
+    let bottom = (pen - pad.foam_thickness).max(0.0);
+    let p = k_s * mean_pen + pad.backing_modulus * bottom - pad.damping_time * k_s * vn * frac;
+    if p <= 0.0 {
+        return None;
+    }
+    let vt = v - n * vn;
+    let speed = vt.norm();
+    let mu = wood.friction / (speed * speed + pad.stiction_velocity * pad.stiction_velocity).sqrt()
+        + pad.viscous_friction;
+    let force_n = n * (p * area);
+    let force_t = vt * (-p * area * mu);
+    Some(CellResult {
+        force_n,
+        force_t,
+        moment: arm.cross(&(force_n + force_t)),
+        fraction: frac,
+        penetration: pen,
+        pressure: p,
+        slide_speed: speed,
+        preston: wood.preston,
+        surface: s,
+    })
+}
+
+/// Equal-area pad cells: `n` equal-width rings, ring j with m(2j+1) annular sectors,
+/// each represented at its area centroid radius `(2/3)(r₁³ − r₀³)/(r₁² − r₀²)`,
+/// alternate rings rotated by half a pitch. Returns the cells and the area per cell.
+fn pad_samples(pad: &PadModel) -> (Vec<PadCell>, f64) {
     let (n, m) = (pad.rings, pad.points_in_first_ring);
     let width = pad.radius / n as f64;
-    let mut pts = Vec::with_capacity(m * n * n);
+    let mut cells = Vec::with_capacity(m * n * n);
     for j in 0..n {
         let (r0, r1) = (j as f64 * width, (j + 1) as f64 * width);
         let rc = 2.0 / 3.0 * (r1.powi(3) - r0.powi(3)) / (r1 * r1 - r0 * r0);
@@ -413,9 +603,17 @@ fn pad_samples(pad: &PadModel) -> (Vec<(f64, f64)>, f64) {
         let offset = if j % 2 == 1 { 0.5 * pitch } else { 0.0 };
         for i in 0..count {
             let a = offset + pitch * i as f64;
-            pts.push((rc * a.cos(), rc * a.sin()));
+            let (dr, dt) = (width, rc * pitch);
+            cells.push(PadCell {
+                x: rc * a.cos(),
+                y: rc * a.sin(),
+                radial: (a.cos(), a.sin()),
+                dr,
+                dt,
+                reach: 0.5 * (dr * dr + dt * dt).sqrt(),
+            });
         }
     }
-    let area = std::f64::consts::PI * pad.radius * pad.radius / pts.len() as f64;
-    (pts, area)
+    let area = std::f64::consts::PI * pad.radius * pad.radius / cells.len() as f64;
+    (cells, area)
 }

@@ -61,7 +61,14 @@ pub struct Wrench {
 impl Wrench {
     /// The six numbers `(Fx, Fy, Fz, Mx, My, Mz)` in N and N·mm.
     pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(self.force.x, self.force.y, self.force.z, self.moment.x, self.moment.y, self.moment.z)
+        Vector6::new(
+            self.force.x,
+            self.force.y,
+            self.force.z,
+            self.moment.x,
+            self.moment.y,
+            self.moment.z,
+        )
     }
 
     /// From `(Fx, Fy, Fz, Mx, My, Mz)` in N and N·mm.
@@ -86,12 +93,30 @@ pub struct AxisGain {
 /// Fz 0.432/0.038 (Eq. 3.2). The thesis gives none for moments; we assume the mean force
 /// gain 0.4317 and no offset.
 pub const THESIS_AXIS_GAINS: [AxisGain; 6] = [
-    AxisGain { gain: 0.444, offset: 0.094 },
-    AxisGain { gain: 0.419, offset: 0.010 },
-    AxisGain { gain: 0.432, offset: 0.038 },
-    AxisGain { gain: 0.4317, offset: 0.0 },
-    AxisGain { gain: 0.4317, offset: 0.0 },
-    AxisGain { gain: 0.4317, offset: 0.0 },
+    AxisGain {
+        gain: 0.444,
+        offset: 0.094,
+    },
+    AxisGain {
+        gain: 0.419,
+        offset: 0.010,
+    },
+    AxisGain {
+        gain: 0.432,
+        offset: 0.038,
+    },
+    AxisGain {
+        gain: 0.4317,
+        offset: 0.0,
+    },
+    AxisGain {
+        gain: 0.4317,
+        offset: 0.0,
+    },
+    AxisGain {
+        gain: 0.4317,
+        offset: 0.0,
+    },
 ];
 
 /// Raw channel values of one sample.
@@ -123,11 +148,17 @@ impl CalibrationChain {
 
     /// A chain from a calibration matrix (must be invertible), per-axis gains (non-zero,
     /// finite) and the ADC's full-scale voltage (> 0 V).
-    pub fn new(matrix: [[f64; 6]; 6], gains: [AxisGain; 6], full_scale_volts: f64) -> Result<Self, CellError> {
+    pub fn new(
+        matrix: [[f64; 6]; 6],
+        gains: [AxisGain; 6],
+        full_scale_volts: f64,
+    ) -> Result<Self, CellError> {
         positive("ADC full scale (V)", full_scale_volts, "V")?;
         let m = Matrix6::from_fn(|i, j| matrix[i][j]);
         if m.iter().any(|v| !v.is_finite()) {
-            return Err(CellError::BadData("calibration matrix has a non-finite entry".into()));
+            return Err(CellError::BadData(
+                "calibration matrix has a non-finite entry".into(),
+            ));
         }
         for g in &gains {
             if !g.gain.is_finite() || g.gain.abs() < 1e-9 || !g.offset.is_finite() {
@@ -181,7 +212,11 @@ impl CalibrationChain {
         let mut out = RawReading::default();
         for i in 0..6 {
             let x = (c[i] / self.volts_per_count()).round();
-            let q = if x.is_nan() { 0.0 } else { x.clamp(-COUNTS_HALF, COUNTS_HALF - 1.0) };
+            let q = if x.is_nan() {
+                0.0
+            } else {
+                x.clamp(-COUNTS_HALF, COUNTS_HALF - 1.0)
+            };
             out.overload |= q != x;
             out.counts[i] = q as i32;
         }
@@ -194,13 +229,14 @@ impl CalibrationChain {
         self.volts_to_newtons(&c)
     }
 
-    /// The resolution of one count on each axis, N (N·mm for moments), at zero load.
+    /// The resolution of each axis: the change one count on its own channel makes, N
+    /// (N·mm for moments).
     pub fn resolution(&self) -> Vector6<f64> {
         let zero = self.volts_to_newtons(&Vector6::zeros()).to_vector();
         Vector6::from_fn(|i, _| {
             let mut c = Vector6::zeros();
             c[i] = self.volts_per_count();
-            (self.volts_to_newtons(&c).to_vector() - zero).amax()
+            (self.volts_to_newtons(&c).to_vector()[i] - zero[i]).abs()
         })
     }
 }
@@ -303,8 +339,12 @@ impl ToolInertia {
         for c in self.com.iter() {
             in_range("tool centre of mass (mm)", *c, -5000.0, 5000.0, "mm")?;
         }
-        if (self.inertia - self.inertia.transpose()).amax() > 1e-9 || self.inertia.iter().any(|v| !v.is_finite()) {
-            return Err(CellError::BadData("tool inertia must be finite and symmetric".into()));
+        if (self.inertia - self.inertia.transpose()).amax() > 1e-9
+            || self.inertia.iter().any(|v| !v.is_finite())
+        {
+            return Err(CellError::BadData(
+                "tool inertia must be finite and symmetric".into(),
+            ));
         }
         Ok(self)
     }
@@ -469,7 +509,9 @@ impl Jr3Sensor {
         let al = u.angular_acceleration;
         let a_c = u.acceleration + al.cross(&c) + w.cross(&w.cross(&c));
         let inert = (a_c - GRAVITY_MM_S2) * (t.mass * 1e-3); // N
-        let i_w = rot.to_rotation_matrix().matrix() * t.inertia * rot.to_rotation_matrix().matrix().transpose();
+        let i_w = rot.to_rotation_matrix().matrix()
+            * t.inertia
+            * rot.to_rotation_matrix().matrix().transpose();
         let m_e = u.contact_moment + (u.contact_point - u.position).cross(&u.contact_force);
         let f_s = inert - u.contact_force;
         let m_s = (i_w * al + w.cross(&(i_w * w))) * 1e-3 + c.cross(&inert) - m_e;
@@ -483,11 +525,15 @@ impl Jr3Sensor {
     /// Allocation-free. `overload` is set when the load exceeds the sensor's range.
     pub fn sample(&mut self, u: &SensorInput) -> RawReading {
         let w = self.true_wrench(u);
-        let over = (0..3).any(|i| w.force[i].abs() > self.spec.force_range[i] || w.moment[i].abs() > self.spec.moment_range[i]);
+        let over = (0..3).any(|i| {
+            w.force[i].abs() > self.spec.force_range[i]
+                || w.moment[i].abs() > self.spec.moment_range[i]
+        });
         let mut v = w.to_vector();
-        for i in 0..6 {
-            let sd = if i < 3 { self.spec.force_noise } else { self.spec.moment_noise };
-            v[i] += sd * self.rng.normal();
+        for i in 0..3 {
+            let (a, b) = self.rng.normal_pair();
+            v[i] += self.spec.force_noise * a;
+            v[i + 3] += self.spec.moment_noise * b;
         }
         let filtered = Wrench::from_vector(&self.filter.step(&v));
         let mut raw = self.chain.newtons_to_raw(&filtered);
@@ -532,13 +578,23 @@ mod tests {
         let chain = CalibrationChain::thesis();
         let res = chain.resolution();
         assert!(res[0] < 0.01 && res[2] < 0.01, "{res:?}");
-        let full = Wrench { force: Vector3::new(100.0, 100.0, 200.0), moment: Vector3::new(1e4, 1e4, 1e4) };
+        let full = Wrench {
+            force: Vector3::new(100.0, 100.0, 200.0),
+            moment: Vector3::new(1e4, 1e4, 1e4),
+        };
         assert!(!chain.newtons_to_raw(&full).overload);
-        let over = Wrench { force: Vector3::new(0.0, 0.0, 600.0), moment: Vector3::zeros() };
+        let over = Wrench {
+            force: Vector3::new(0.0, 0.0, 600.0),
+            moment: Vector3::zeros(),
+        };
         assert!(chain.newtons_to_raw(&over).overload);
         // The thesis's Fz gain: 9.81 N applied records 0.432·9.81 + 0.038.
-        let one_kg = Wrench { force: Vector3::new(0.0, 0.0, 9.81), moment: Vector3::zeros() };
-        let rec = Matrix6::from_fn(|i, j| THESIS_CALIBRATION_MATRIX[i][j]) * chain.newtons_to_volts(&one_kg);
+        let one_kg = Wrench {
+            force: Vector3::new(0.0, 0.0, 9.81),
+            moment: Vector3::zeros(),
+        };
+        let rec = Matrix6::from_fn(|i, j| THESIS_CALIBRATION_MATRIX[i][j])
+            * chain.newtons_to_volts(&one_kg);
         assert!((rec[2] - (0.432 * 9.81 + 0.038)).abs() < 1e-9);
     }
 
@@ -547,35 +603,68 @@ mod tests {
     #[test]
     fn reading_follows_wrist_orientation() {
         let tool = ToolInertia::thesis_sander();
-        let spec = Jr3Spec { force_noise: 0.0, moment_noise: 0.0, ..Jr3Spec::default() };
+        let spec = Jr3Spec {
+            force_noise: 0.0,
+            moment_noise: 0.0,
+            ..Jr3Spec::default()
+        };
         let mut s = Jr3Sensor::new(spec, CalibrationChain::thesis(), tool, 1e-3, 1).unwrap();
-        let up = s.chain().raw_to_newtons(&s.sample(&SensorInput::static_pose(UnitQuaternion::identity())));
+        let raw = s.sample(&SensorInput::static_pose(UnitQuaternion::identity()));
+        let up = s.chain().raw_to_newtons(&raw);
         assert!((up.force.z - 0.9 * 9.81).abs() < 0.02, "{:?}", up.force);
         let mut s = Jr3Sensor::new(spec, CalibrationChain::thesis(), tool, 1e-3, 1).unwrap();
         let q = UnitQuaternion::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
-        let side = s.chain().raw_to_newtons(&s.sample(&SensorInput::static_pose(q)));
-        assert!(side.force.z.abs() < 0.02 && (side.force.norm() - 0.9 * 9.81).abs() < 0.02, "{:?}", side.force);
+        let raw = s.sample(&SensorInput::static_pose(q));
+        let side = s.chain().raw_to_newtons(&raw);
+        assert!(
+            side.force.z.abs() < 0.02 && (side.force.norm() - 0.9 * 9.81).abs() < 0.02,
+            "{:?}",
+            side.force
+        );
         // The COM 60 mm out gives a moment m·g·60 N·mm when the tool is horizontal.
-        assert!((side.moment.norm() - 0.9 * 9.81 * 60.0).abs() < 20.0, "{:?}", side.moment);
+        assert!(
+            (side.moment.norm() - 0.9 * 9.81 * 60.0).abs() < 20.0,
+            "{:?}",
+            side.moment
+        );
     }
 
     /// Property: a contact force shows up with the sign of DESIGN §3 after removing the
     /// weight, and the internal filter smooths the noise.
     #[test]
     fn contact_and_filter() {
-        let tool = ToolInertia { mass: 0.0, com: Vector3::zeros(), inertia: Matrix3::zeros() };
+        let tool = ToolInertia {
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+        };
         let mut u = SensorInput::static_pose(UnitQuaternion::identity());
         u.contact_force = Vector3::new(0.0, 0.0, 10.0); // wood pushes the tool up
         let spread = |filter| {
-            let spec = Jr3Spec { filter, ..Jr3Spec::default() };
-            let mut s = Jr3Sensor::new(spec, CalibrationChain::thesis(), tool, 1.0 / 8000.0, 9).unwrap();
-            let xs: Vec<f64> = (0..4000).map(|_| s.chain().raw_to_newtons(&s.sample(&u)).force.z).collect();
+            let spec = Jr3Spec {
+                filter,
+                ..Jr3Spec::default()
+            };
+            let mut s =
+                Jr3Sensor::new(spec, CalibrationChain::thesis(), tool, 1.0 / 8000.0, 9).unwrap();
+            let xs: Vec<f64> = (0..4000)
+                .map(|_| {
+                    let raw = s.sample(&u);
+                    s.chain().raw_to_newtons(&raw).force.z
+                })
+                .collect();
             let m = xs.iter().sum::<f64>() / xs.len() as f64;
-            (m, (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / xs.len() as f64).sqrt())
+            (
+                m,
+                (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / xs.len() as f64).sqrt(),
+            )
         };
         let (m0, s0) = spread(Jr3Filter::Unfiltered);
         let (m1, s1) = spread(Jr3Filter::Hz31);
-        assert!((m0 + 10.0).abs() < 0.01 && (m1 + 10.0).abs() < 0.01, "{m0} {m1}");
+        assert!(
+            (m0 + 10.0).abs() < 0.01 && (m1 + 10.0).abs() < 0.01,
+            "{m0} {m1}"
+        );
         assert!((s0 - 0.05).abs() < 0.01, "{s0}");
         assert!(s1 < 0.3 * s0, "{s1} vs {s0}");
     }

@@ -20,20 +20,25 @@
 //! # Surface queries (method and accuracy)
 //!
 //! The true surface is the zero set of the level-set function
-//! `φ(x) = d_nom(Φ⁻¹(x)) − W(x)`, where `d_nom` is the exact signed distance to the
-//! profile of the true dimensions ([`BowlProfile::closest`]) and `Φ⁻¹` is exact and cheap
-//! (`ρ = r/(1+ε(θ, z))`, since ε depends only on θ and z). Its gradient follows by the
+//! `φ(x) = d_Φ(x) − W(x_b)`, where `d_Φ = ψ/|∇ψ|` with `ψ(x) = d_nom(Φ⁻¹(x))` is the
+//! (first-order) distance to the out-of-round surface, `d_nom` the exact signed distance
+//! to the profile of the true dimensions ([`BowlProfile::closest`]), and
+//! `x_b = x − d_Φ·∇ψ/|∇ψ|` the base point on that surface: the waviness displaces the
+//! out-of-round surface along its normal by `W(x_b)`. `Φ⁻¹` is exact and cheap
+//! (`ρ = r/(1+ε(θ, z))`, since ε depends only on θ and z), and `∇ψ` follows by the
 //! chain rule in cylindrical coordinates:
 //!
 //! ```text
-//! ∂φ/∂r = n_r/(1+ε),  (1/r)∂φ/∂θ = −n_r ε_θ/(1+ε)²,  ∂φ/∂z = n_z − n_r ρ ε_z/(1+ε) ,  minus ∇W
+//! ∂ψ/∂r = n_r/(1+ε),  (1/r)∂ψ/∂θ = −n_r ε_θ/(1+ε)²,  ∂ψ/∂z = n_z − n_r ρ ε_z/(1+ε)
 //! ```
+//!
+//! and `∇φ ≈ ∇ψ/|∇ψ| − (tangential part of ∇W at x_b)`.
 //!
 //! - [`BowlSurface::query`] (fast, used per pad point): one evaluation, the first-order
 //!   (Newton) distance `d = φ/|∇φ|`, normal `∇φ/|∇φ|`, closest point `x − d·n`. Its error
 //!   comes from the curvature of the perturbations and grows with the distance `d`:
-//!   `≤ 0.003·|d| + 0.003·d²` mm within 8 mm of the surface (≤ 0.6 % of a 1 mm pad
-//!   penetration, mostly from the waviness's curvature; tested against the refined query).
+//!   `≤ 0.0005·(|d| + d²)` mm within 8 mm of the surface (≤ 0.1 % of a 1 mm pad
+//!   penetration; tested against the refined query).
 //! - [`TrueBowl::closest_point`] (refined): Newton projection onto `φ = 0` along `∇φ`,
 //!   alternated with re-projection of the query onto the tangent plane, until the foot
 //!   point moves less than 1e-10 mm; it returns a point with `|φ| < 1e-9` whose normal is
@@ -135,14 +140,32 @@ impl Default for TrueBowlVariation {
 
 impl TrueBowlVariation {
     fn validated(&self) -> Result<(), CellError> {
-        non_negative("rim diameter tolerance (mm)", self.rim_diameter_tolerance, "mm")?;
+        non_negative(
+            "rim diameter tolerance (mm)",
+            self.rim_diameter_tolerance,
+            "mm",
+        )?;
         non_negative("depth tolerance (mm)", self.depth_tolerance, "mm")?;
-        non_negative("flat diameter tolerance (mm)", self.flat_diameter_tolerance, "mm")?;
-        range_pair("diameter variation (mm)", self.diameter_variation, 0.0, 100.0)?;
+        non_negative(
+            "flat diameter tolerance (mm)",
+            self.flat_diameter_tolerance,
+            "mm",
+        )?;
+        range_pair(
+            "diameter variation (mm)",
+            self.diameter_variation,
+            0.0,
+            100.0,
+        )?;
         non_negative("maximum offset (mm)", self.max_offset, "mm")?;
         in_range("maximum tilt (rad)", self.max_tilt, 0.0, 0.5, "rad")?;
         range_pair("waviness RMS (mm)", self.waviness_rms, 0.0, 5.0)?;
-        range_pair("waviness wavelength (mm)", self.waviness_wavelength, 0.5, 1e4)?;
+        range_pair(
+            "waviness wavelength (mm)",
+            self.waviness_wavelength,
+            0.5,
+            1e4,
+        )?;
         range_pair("ring width (mm)", self.ring_width, 0.1, 100.0)?;
         range_pair("latewood fraction", self.latewood_fraction, 0.05, 0.9)?;
         in_range("hardness ratio", self.hardness_ratio, 1.0, 100.0, "")?;
@@ -151,7 +174,12 @@ impl TrueBowlVariation {
     }
 }
 
-fn range_pair(name: &'static str, (lo, hi): (f64, f64), min: f64, max: f64) -> Result<(), CellError> {
+fn range_pair(
+    name: &'static str,
+    (lo, hi): (f64, f64),
+    min: f64,
+    max: f64,
+) -> Result<(), CellError> {
     in_range(name, lo, min, max, "")?;
     in_range(name, hi, lo, max, "(and ≥ the range's low end)")?;
     Ok(())
@@ -176,7 +204,6 @@ struct LevelSample {
     phi: f64,
     grad: Vector3<f64>,
     foot: ProfileFoot,
-    scale: f64,
 }
 
 impl TrueBowl {
@@ -296,7 +323,11 @@ impl TrueBowl {
     /// A true bowl from explicit parts (validated: dimensions, finite coefficients).
     pub fn from_parts(parts: TrueBowlParts) -> Result<Self, CellError> {
         let profile = BowlProfile::new(parts.dimensions)?;
-        for c in parts.out_of_round_cos.iter().chain(parts.out_of_round_sin.iter()) {
+        for c in parts
+            .out_of_round_cos
+            .iter()
+            .chain(parts.out_of_round_sin.iter())
+        {
             in_range("out-of-round coefficient", *c, -0.2, 0.2, "")?;
         }
         for w in &parts.waves {
@@ -385,21 +416,31 @@ impl TrueBowl {
     }
 
     fn epsilon_at_rim(&self, theta: f64) -> f64 {
-        harmonic_sum(theta, &self.parts.out_of_round_cos, &self.parts.out_of_round_sin)
+        harmonic_sum(
+            theta,
+            &self.parts.out_of_round_cos,
+            &self.parts.out_of_round_sin,
+        )
     }
 
     /// Level-set value and gradient at `p` (bowl frame).
     #[inline]
     fn level(&self, p: &Point3<f64>) -> LevelSample {
-        self.level_within(p, f64::INFINITY).unwrap_or_else(|| unreachable_level())
+        self.level_within(p, f64::INFINITY)
+            .unwrap_or_else(|| unreachable_level())
     }
 
     /// Level-set sample at `p`, or `None` when the unwaved distance already exceeds
     /// `band` plus the largest possible waviness (so the point is surely farther out).
     #[inline]
     fn level_within(&self, p: &Point3<f64>, band: f64) -> Option<LevelSample> {
-        let r = p.x.hypot(p.y);
-        let (c1, s1) = if r > 1e-12 { (p.x / r, p.y / r) } else { (1.0, 0.0) };
+        let r = (p.x * p.x + p.y * p.y).sqrt();
+        let (c1, s1) = if r > 1e-12 {
+            let ir = 1.0 / r;
+            (p.x * ir, p.y * ir)
+        } else {
+            (1.0, 0.0)
+        };
         // cos kθ, sin kθ by complex multiplication: no trigonometric calls.
         let (ca, sa) = (&self.parts.out_of_round_cos, &self.parts.out_of_round_sin);
         let (mut ck, mut sk) = (c1, s1);
@@ -421,29 +462,36 @@ impl TrueBowl {
         };
         let eps = w * sum;
         let scale = 1.0 + eps;
-        let rho = r / scale;
+        let inv_scale = 1.0 / scale;
+        let rho = r * inv_scale;
         let foot = self.profile.closest(rho, p.z);
         let (nr, nz) = (foot.normal_r, foot.normal_z);
-        let g_r = nr / scale;
-        let g_t = -nr * w * dsum / (scale * scale);
-        let g_z = nz - nr * rho * dw * sum / scale;
-        let mut phi = foot.signed_distance;
-        // φ ≥ φ₀ − ΣW and |∇φ| ≤ 1 + slope_bound, so d = φ/|∇φ| exceeds `band` when:
-        if phi - self.wave_bound > band * (1.0 + self.slope_bound) && phi > self.wave_bound {
+        let g_r = nr * inv_scale;
+        let g_t = -nr * w * dsum * inv_scale * inv_scale;
+        let g_z = nz - nr * rho * dw * sum * inv_scale;
+        let g_map = Vector3::new(g_r * c1 - g_t * s1, g_r * s1 + g_t * c1, g_z);
+        let gm = g_map.norm();
+        let inv_gm = 1.0 / gm;
+        let n_map = g_map * inv_gm;
+        // Distance to the out-of-round (mapped) surface, first order.
+        let d_map = foot.signed_distance * inv_gm;
+        // φ ≥ d_map − ΣW and |∇φ| ≤ 1 + slope_bound, so d = φ/|∇φ| exceeds `band` when:
+        if d_map - self.wave_bound > band * (1.0 + self.slope_bound) && d_map > self.wave_bound {
             return None;
         }
-        let mut grad = Vector3::new(g_r * c1 - g_t * s1, g_r * s1 + g_t * c1, g_z);
+        // Waviness displaces the mapped surface along its normal by W evaluated at the
+        // base point x_b = p − d_map·n (so W's curvature adds no error at distance).
+        let base = p - n_map * d_map;
+        let (mut w_sum, mut w_grad) = (0.0, Vector3::zeros());
         for wv in &self.parts.waves {
-            let (sn, cs) = sin_cos(wv.wave_vector.dot(&p.coords) + wv.phase);
-            phi -= wv.amplitude * sn;
-            grad -= wv.wave_vector * (wv.amplitude * cs);
+            let (sn, cs) = sin_cos(wv.wave_vector.dot(&base.coords) + wv.phase);
+            w_sum += wv.amplitude * sn;
+            w_grad += wv.wave_vector * (wv.amplitude * cs);
         }
-        Some(LevelSample {
-            phi,
-            grad,
-            foot,
-            scale,
-        })
+        let w_tan = w_grad - n_map * n_map.dot(&w_grad);
+        let phi = d_map - w_sum;
+        let grad = n_map - w_tan;
+        Some(LevelSample { phi, grad, foot })
     }
 
     /// Refined closest point, signed distance and normal at `p` (bowl frame, mm); see the
@@ -488,8 +536,8 @@ impl TrueBowl {
             normal: n,
             closest: x,
             segment: l.foot.segment,
-            wall_parameter: l.foot.wall_parameter,
-            foot_radius: l.foot.r * l.scale,
+            profile_r: l.foot.r,
+            profile_z: l.foot.z,
         }
     }
 }
@@ -499,16 +547,16 @@ impl BowlSurface for TrueBowl {
     #[inline]
     fn query(&self, p: &Point3<f64>) -> SurfaceSample {
         let l = self.level(p);
-        let gn = l.grad.norm();
-        let n = l.grad / gn;
-        let d = l.phi / gn;
+        let ign = 1.0 / l.grad.norm();
+        let n = l.grad * ign;
+        let d = l.phi * ign;
         SurfaceSample {
             signed_distance: d,
             normal: n,
             closest: p - n * d,
             segment: l.foot.segment,
-            wall_parameter: l.foot.wall_parameter,
-            foot_radius: l.foot.r * l.scale,
+            profile_r: l.foot.r,
+            profile_z: l.foot.z,
         }
     }
 
@@ -520,16 +568,16 @@ impl BowlSurface for TrueBowl {
     #[inline]
     fn query_within(&self, p: &Point3<f64>, band: f64) -> Option<SurfaceSample> {
         let l = self.level_within(p, band)?;
-        let gn = l.grad.norm();
-        let n = l.grad / gn;
-        let d = l.phi / gn;
+        let ign = 1.0 / l.grad.norm();
+        let n = l.grad * ign;
+        let d = l.phi * ign;
         (d < band).then(|| SurfaceSample {
             signed_distance: d,
             normal: n,
             closest: p - n * d,
             segment: l.foot.segment,
-            wall_parameter: l.foot.wall_parameter,
-            foot_radius: l.foot.r * l.scale,
+            profile_r: l.foot.r,
+            profile_z: l.foot.z,
         })
     }
 
@@ -555,9 +603,7 @@ fn unreachable_level() -> LevelSample {
             normal_z: 1.0,
             signed_distance: f64::NAN,
             segment: crate::profile::ProfileSegment::Flat,
-            wall_parameter: 0.0,
         },
-        scale: 1.0,
     }
 }
 
@@ -631,9 +677,18 @@ mod tests {
     #[test]
     fn perfect_bowl_equals_nominal() {
         let chuck = Pose::translation(500.0, 10.0, 0.0);
-        let t = TrueBowl::perfect(BowlDimensions::NOMINAL, chuck, 25.0, WoodProperties::MEAN).unwrap();
-        let n = NominalBowl::new(BowlDimensions::NOMINAL, chuck * Pose::translation(0.0, 0.0, 25.0)).unwrap();
-        for p in [Point3::new(50.0, 20.0, 10.0), Point3::new(-150.0, 30.0, 100.0), Point3::new(0.0, 0.0, -3.0)] {
+        let t =
+            TrueBowl::perfect(BowlDimensions::NOMINAL, chuck, 25.0, WoodProperties::MEAN).unwrap();
+        let n = NominalBowl::new(
+            BowlDimensions::NOMINAL,
+            chuck * Pose::translation(0.0, 0.0, 25.0),
+        )
+        .unwrap();
+        for p in [
+            Point3::new(50.0, 20.0, 10.0),
+            Point3::new(-150.0, 30.0, 100.0),
+            Point3::new(0.0, 0.0, -3.0),
+        ] {
             let a = t.query(&p);
             let b = n.query(&p);
             assert_relative_eq!(a.signed_distance, b.signed_distance, epsilon = 1e-12);
@@ -650,23 +705,35 @@ mod tests {
         let rho = b.profile.radius_at_height(h).unwrap();
         let x = h / depth;
         let s = x * x * (3.0 - 2.0 * x);
-        let eps = |a: f64| s * harmonic_sum(a, &b.parts.out_of_round_cos, &b.parts.out_of_round_sin);
+        let eps =
+            |a: f64| s * harmonic_sum(a, &b.parts.out_of_round_cos, &b.parts.out_of_round_sin);
         for i in 0..12 {
             let th = i as f64 * 0.5;
             let mut ends = [0.0; 2];
             for (j, dir) in [1.0, -1.0].iter().enumerate() {
                 // Bisection for the wall along the ray at height h.
-                let (mut lo, mut hi) = (100.0, rho * (1.0 + eps(th).max(eps(th + std::f64::consts::PI))) + 6.0);
+                let (mut lo, mut hi) = (
+                    100.0,
+                    rho * (1.0 + eps(th).max(eps(th + std::f64::consts::PI))) + 6.0,
+                );
                 for _ in 0..60 {
                     let m = 0.5 * (lo + hi);
                     let p = Point3::new(dir * m * th.cos(), dir * m * th.sin(), h);
-                    if b.closest_point(&p).signed_distance > 0.0 { lo = m } else { hi = m }
+                    if b.closest_point(&p).signed_distance > 0.0 {
+                        lo = m
+                    } else {
+                        hi = m
+                    }
                 }
                 ends[j] = 0.5 * (lo + hi);
             }
             // Waviness (≤ 0.25 mm amplitude) shifts each end.
             let expected = rho * (2.0 + eps(th) + eps(th + std::f64::consts::PI));
-            assert!((ends[0] + ends[1] - expected).abs() < 0.6, "{} vs {expected}", ends[0] + ends[1]);
+            assert!(
+                (ends[0] + ends[1] - expected).abs() < 0.6,
+                "{} vs {expected}",
+                ends[0] + ends[1]
+            );
         }
     }
 
@@ -682,11 +749,15 @@ mod tests {
             let (mut lo, mut hi) = (-12.0, 12.0);
             for _ in 0..50 {
                 let m = 0.5 * (lo + hi);
-                if b.level(&(base + dir * m)).phi > 0.0 { hi = m } else { lo = m }
+                if b.level(&(base + dir * m)).phi > 0.0 {
+                    hi = m
+                } else {
+                    lo = m
+                }
             }
             base + dir * (0.5 * (lo + hi))
         };
-        let t0 = guess.wall_parameter;
+        let t0 = prof.wall_parameter_of(guess.profile_r, guess.profile_z);
         let th0 = guess.closest.y.atan2(guess.closest.x);
         let (mut bt, mut bth, mut best) = (t0, th0, f64::INFINITY);
         let mut span = (0.08, 0.08);
@@ -697,7 +768,11 @@ mod tests {
                     let t = (ct + span.0 * i as f64 / 20.0).clamp(0.0, std::f64::consts::FRAC_PI_2);
                     let th = cth + span.1 * j as f64 / 20.0;
                     let d = (surf(t, th) - p).norm();
-                    if d < best { best = d; bt = t; bth = th; }
+                    if d < best {
+                        best = d;
+                        bt = t;
+                        bth = th;
+                    }
                 }
             }
             span = (span.0 / 8.0, span.1 / 8.0);
@@ -724,7 +799,7 @@ mod tests {
             let q = b.query(&p);
             let err = (q.signed_distance - c.signed_distance).abs();
             let d = c.signed_distance.abs();
-            prop_assert!(err <= 0.003 * d + 0.003 * d * d + 1e-6, "fast {} refined {}", q.signed_distance, c.signed_distance);
+            prop_assert!(err <= 0.0005 * d + 0.0005 * d * d + 1e-6, "fast {} refined {}", q.signed_distance, c.signed_distance);
             prop_assert!((q.normal - c.normal).norm() < 0.05);
         }
     }

@@ -97,8 +97,8 @@ impl WoodGrain {
         const RISE: f64 = 0.1;
         const FALL: f64 = 0.03;
         let start = 1.0 - self.latewood_fraction;
-        let up = smoothstep((phase - (start - 0.5 * RISE)) / RISE);
-        let down = smoothstep((phase - (1.0 - FALL)) / FALL);
+        let up = smoothstep((phase - (start - 0.5 * RISE)) * (1.0 / RISE));
+        let down = smoothstep((phase - (1.0 - FALL)) * (1.0 / FALL));
         up * (1.0 - down)
     }
 
@@ -108,11 +108,11 @@ impl WoodGrain {
         let d = p - self.pith_point;
         let along = d.dot(&self.pith_direction);
         let rho2 = (d.norm_squared() - along * along).max(0.0);
-        let x = rho2.sqrt() / self.ring_width;
+        let x = rho2.sqrt() * (1.0 / self.ring_width);
         let b = self.latewood_indicator(x - x.floor());
         let (e, l) = (&self.earlywood, &self.latewood);
         let h = e.relative_hardness + (l.relative_hardness - e.relative_hardness) * b;
-        let hr = h / e.relative_hardness;
+        let hr = h * (1.0 / e.relative_hardness);
         WoodProperties {
             stiffness: e.stiffness * hr,
             friction: e.friction + (l.friction - e.friction) * b,
@@ -160,7 +160,10 @@ mod tests {
         }
         assert!((hi / lo - 5.0).abs() < 1e-9, "ratio {}", hi / lo);
         let mean = sum / n as f64;
-        assert!((mean - WoodProperties::MEAN.relative_hardness).abs() < 0.1, "mean {mean}");
+        assert!(
+            (mean - WoodProperties::MEAN.relative_hardness).abs() < 0.1,
+            "mean {mean}"
+        );
         // Along the pith direction nothing changes.
         let a = g.at(&Point3::new(-50.0, 7.0, 100.0));
         let b = g.at(&Point3::new(80.0, 7.0, 100.0));
@@ -172,7 +175,10 @@ mod tests {
     fn uniform_wood() {
         let g = WoodGrain::uniform(WoodProperties::MEAN);
         for i in 0..100 {
-            assert_eq!(g.at(&Point3::new(i as f64, 0.3 * i as f64, 7.0)), WoodProperties::MEAN);
+            assert_eq!(
+                g.at(&Point3::new(i as f64, 0.3 * i as f64, 7.0)),
+                WoodProperties::MEAN
+            );
         }
     }
 }

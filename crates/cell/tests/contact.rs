@@ -1,0 +1,363 @@
+//! Contact-model properties of the sander and the BTU on nominal and true bowls
+//! (issue 4's cell tests).
+
+use std::f64::consts::PI;
+
+use arm::Pose;
+use cell::btu::{BtuContact, BtuModel};
+use cell::removal::RemovalMap;
+use cell::sander::{OrbitalMotion, PadModel, SanderContact, SanderModel, ToolState};
+use cell::{BowlDimensions, BowlSurface, NominalBowl, TrueBowl, TrueBowlVariation, WoodProperties};
+use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
+
+/// Pad frame at `centre` with its z axis (towards the work) along `dir`.
+fn pose(centre: Point3<f64>, dir: Vector3<f64>) -> Pose {
+    let q = UnitQuaternion::rotation_between(&Vector3::z(), &dir)
+        .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI));
+    Pose::from_parts(Translation3::from(centre.coords), q)
+}
+
+/// A bowl-frame surface sample's point and normal in the world.
+fn to_world(bowl: &TrueBowl, s: &cell::SurfaceSample) -> (Point3<f64>, Vector3<f64>) {
+    let t = bowl.world_from_bowl();
+    (t.transform_point(&s.closest), t.transform_vector(&s.normal))
+}
+
+fn flat_bowl(wood: WoodProperties) -> NominalBowl {
+    // A wide flat so the whole pad rests on it.
+    let d = BowlDimensions::new(370.0, 60.0, 340.0).unwrap();
+    NominalBowl::new(d, Pose::identity())
+        .unwrap()
+        .with_wood(wood)
+}
+
+fn still() -> SanderModel {
+    SanderModel {
+        orbit: OrbitalMotion {
+            speed_rpm: 0.0,
+            orbit_diameter: 0.0,
+            ..OrbitalMotion::default()
+        },
+        ..SanderModel::default()
+    }
+}
+
+fn series(wood: &WoodProperties, pad: &PadModel) -> f64 {
+    1.0 / (1.0 / pad.foam_modulus + 1.0 / wood.stiffness)
+}
+
+/// Penetration at which `f(δ)` reaches `target`, by bisection on [0, hi].
+fn press_to(target: f64, hi: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, hi);
+    for _ in 0..80 {
+        let m = 0.5 * (lo + hi);
+        if f(m) < target { lo = m } else { hi = m }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Static contact equilibrium: pressing the flat pad with 10 N on flat wood gives the
+/// penetration the series stiffness predicts, δ = F/(k_s·πR²), with no tangential force
+/// or moment.
+#[test]
+fn static_contact_equilibrium() {
+    let wood = WoodProperties::MEAN;
+    let bowl = flat_bowl(wood);
+    let mut c = SanderContact::new(still()).unwrap();
+    let pad = c.model().pad;
+    let area = PI * pad.radius * pad.radius;
+    let down = -Vector3::z();
+    let delta = press_to(10.0, 5.0, |d| {
+        c.evaluate(
+            &bowl,
+            &ToolState::at_rest(pose(Point3::new(0.0, 0.0, -d), down), 0.0),
+        )
+        .force
+        .z
+    });
+    let predicted = 10.0 / (series(&wood, &pad) * area);
+    assert!(
+        (delta - predicted).abs() < 1e-9 * predicted.max(1.0),
+        "δ {delta} vs {predicted}"
+    );
+    let w = *c.wrench();
+    assert!((w.force - Vector3::new(0.0, 0.0, 10.0)).norm() < 1e-6);
+    assert!(
+        w.tangential_force < 1e-12 && w.moment.norm() < 1e-6,
+        "{w:?}"
+    );
+    assert!((w.contact_fraction - 1.0).abs() < 1e-12 && (w.contact_area - area).abs() < 1e-9);
+    // Past the foam's thickness the backing plate stiffens the pad.
+    let soft = c
+        .evaluate(
+            &bowl,
+            &ToolState::at_rest(pose(Point3::new(0.0, 0.0, -9.0), down), 0.0),
+        )
+        .force
+        .z;
+    let hard = c
+        .evaluate(
+            &bowl,
+            &ToolState::at_rest(pose(Point3::new(0.0, 0.0, -11.0), down), 0.0),
+        )
+        .force
+        .z;
+    assert!(hard - soft > 3.0 * (soft / 9.0) * 2.0);
+}
+
+/// Friction opposes sliding: a pressed pad dragged in any horizontal direction feels a
+/// tangential force against its velocity, of magnitude (μ + β·v)·N.
+#[test]
+fn friction_opposes_sliding() {
+    let wood = WoodProperties::MEAN;
+    let bowl = flat_bowl(wood);
+    let mut c = SanderContact::new(still()).unwrap();
+    let pad = c.model().pad;
+    for k in 0..12 {
+        let a = k as f64 * 0.5;
+        let v = Vector3::new(a.cos(), a.sin(), 0.0) * 50.0;
+        let tool = ToolState {
+            linear_velocity: v,
+            ..ToolState::at_rest(pose(Point3::new(0.0, 0.0, -0.3), -Vector3::z()), 0.0)
+        };
+        let w = *c.evaluate(&bowl, &tool);
+        let ft = Vector3::new(w.force.x, w.force.y, 0.0);
+        assert!(ft.dot(&v) < 0.0);
+        assert!((ft.normalize() + v.normalize()).norm() < 1e-9);
+        let mu = wood.friction * 50.0 / (50.0f64.powi(2) + pad.stiction_velocity.powi(2)).sqrt()
+            + pad.viscous_friction * 50.0;
+        assert!((ft.norm() - mu * w.force.z).abs() < 1e-9 * w.force.z);
+    }
+}
+
+/// The orbit's sliding makes the sander's tangential force ≈ μ·N, rotating at the orbit
+/// rate, while the BTU rolls with ≈ 1 % of the load: at equal 10 N normal load the
+/// sander's tangential disturbance is at least 5× the BTU's.
+#[test]
+fn sander_disturbance_exceeds_btu_fivefold() {
+    let bowl = NominalBowl::new(BowlDimensions::NOMINAL, Pose::identity()).unwrap();
+    let mut sander = SanderContact::new(SanderModel::default()).unwrap();
+    let mut btu = BtuContact::new(BtuModel::default()).unwrap();
+    let v = Vector3::new(20.0, 0.0, 0.0);
+    let down = -Vector3::z();
+    let at = |z: f64, t: f64| ToolState {
+        linear_velocity: v,
+        ..ToolState::at_rest(pose(Point3::new(0.0, 0.0, z), down), t)
+    };
+    let d_s = press_to(10.0, 5.0, |d| {
+        sander.evaluate(&bowl, &at(-d, 0.0)).normal_force
+    });
+    let r = btu.model().ball_radius;
+    let d_b = press_to(10.0, 20.0, |d| {
+        btu.evaluate(&bowl, &at(r - d, 0.0)).normal_force
+    });
+    // Over one orbit period, 64 samples.
+    let period = 60.0 / sander.model().orbit.speed_rpm;
+    let (mut s_rms, mut b_rms, mut fx_sum) = (0.0, 0.0, 0.0);
+    let mut directions = Vec::new();
+    for i in 0..64 {
+        let t = period * i as f64 / 64.0;
+        let ws = *sander.evaluate(&bowl, &at(-d_s, t));
+        let wb = *btu.evaluate(&bowl, &at(r - d_b, t));
+        s_rms += ws.tangential_force.powi(2) / 64.0;
+        b_rms += wb.tangential_force.powi(2) / 64.0;
+        fx_sum += ws.force.x / 64.0;
+        directions.push(ws.force.y.atan2(ws.force.x));
+        assert!((ws.normal_force - 10.0).abs() < 0.5);
+    }
+    let (s_rms, b_rms) = (s_rms.sqrt(), b_rms.sqrt());
+    assert!(s_rms > 0.5 * 10.0, "sander tangential {s_rms} N");
+    assert!((b_rms - 0.1).abs() < 0.01, "BTU tangential {b_rms} N");
+    assert!(s_rms >= 5.0 * b_rms, "sander {s_rms} vs BTU {b_rms}");
+    // The friction force turns with the orbit (one full turn per period) and its mean
+    // opposes the feed direction.
+    let turns: f64 = directions
+        .windows(2)
+        .map(|w| (w[1] - w[0] + PI).rem_euclid(2.0 * PI) - PI)
+        .sum::<f64>()
+        / (2.0 * PI);
+    assert!((turns.abs() - 63.0 / 64.0).abs() < 0.05, "turns {turns}");
+    assert!(fx_sum < 0.0);
+}
+
+/// A tilted pad touching the curved wall is only partly in contact, and the default
+/// sampling (4 rings, 64 cells, fronts refined) gives the contact force within 6 % of a
+/// 3456-cell reference at the thesis's 10 N, over a whole orbit, at three places on the
+/// wall (edge contacts of 5–20° tilt).
+#[test]
+fn partial_contact_and_sampling_convergence() {
+    let bowl = TrueBowl::generate(
+        BowlDimensions::NOMINAL,
+        Pose::identity(),
+        &TrueBowlVariation::default(),
+        4,
+    )
+    .unwrap();
+    let fine = SanderModel {
+        pad: PadModel {
+            rings: 24,
+            points_in_first_ring: 6,
+            ..PadModel::default()
+        },
+        ..SanderModel::default()
+    };
+    let mut reference = SanderContact::new(fine).unwrap();
+    let mut coarse = SanderContact::new(SanderModel::default()).unwrap();
+    assert_eq!(reference.sample_count(), 3456);
+    assert_eq!(coarse.sample_count(), 64);
+    for (x, z, tilt_deg) in [
+        (120.0, 40.0, 10.0f64),
+        (160.0, 100.0, 20.0),
+        (60.0, 5.0, 5.0),
+    ] {
+        let (closest, normal) = to_world(&bowl, &bowl.closest_point(&Point3::new(x, 0.0, z)));
+        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
+        let dir = tilt * -normal;
+        let depth = press_to(10.0, 30.0, |d| {
+            reference
+                .evaluate(
+                    &bowl,
+                    &ToolState::at_rest(pose(closest + dir * (d - 20.0), dir), 0.0),
+                )
+                .normal_force
+        }) - 20.0;
+        let mut worst: f64 = 0.0;
+        for k in 0..16 {
+            let t = k as f64 * 7.5e-3 / 16.0;
+            let tool = ToolState::at_rest(pose(closest + dir * depth, dir), t);
+            let c = *coarse.evaluate(&bowl, &tool);
+            let r = *reference.evaluate(&bowl, &tool);
+            assert!(
+                r.contact_fraction > 0.05 && r.contact_fraction < 0.5,
+                "fraction {}",
+                r.contact_fraction
+            );
+            worst = worst.max((c.force - r.force).norm() / r.force.norm());
+        }
+        assert!(
+            worst < 0.06,
+            "at ({x}, {z}), tilt {tilt_deg}°: default sampling off by {:.2} %",
+            100.0 * worst
+        );
+    }
+}
+
+/// A closed Preston integral: constant pressure p and sliding speed v (fixed orbit,
+/// tool at rest) over the pad area A for time T removes k·p·v·A·T, and the mean depth
+/// under the pad is k·p·v·T.
+#[test]
+fn preston_integral_is_reproduced() {
+    let wood = WoodProperties::MEAN;
+    let bowl = flat_bowl(wood);
+    let mut c = SanderContact::new(SanderModel::default()).unwrap();
+    let mut map = RemovalMap::new(&bowl, 1.0).unwrap();
+    let pad = c.model().pad;
+    let delta = 0.4;
+    let p = series(&wood, &pad) * delta;
+    let v = c.model().orbit.orbit_speed();
+    let area = PI * pad.radius * pad.radius;
+    let dt = 1e-4;
+    let steps = 2000;
+    for i in 0..steps {
+        let tool = ToolState::at_rest(
+            pose(Point3::new(0.0, 0.0, -delta), -Vector3::z()),
+            i as f64 * dt,
+        );
+        c.evaluate(&bowl, &tool);
+        for s in c.points() {
+            assert!((s.pressure - p).abs() < 1e-12 && (s.slide_speed - v).abs() < 1e-9);
+        }
+        map.deposit(&c, dt);
+    }
+    let t = steps as f64 * dt;
+    let stats = map.stats(0.0).unwrap();
+    let volume = wood.preston * p * v * area * t;
+    assert!(
+        (stats.volume - volume).abs() < 1e-9 * volume,
+        "{} vs {volume}",
+        stats.volume
+    );
+    let depth = wood.preston * p * v * t;
+    // Mean depth under the pad's core (r < 25 mm, area-uniform probes): k·p·v·T. (Single
+    // cells ripple by ≈ ±15 % with the pad's 64-cell sampling; the kernel conserves volume.)
+    let mut sum = 0.0;
+    let n = 4000;
+    for i in 0..n {
+        let r = 25.0 * ((i as f64 + 0.5) / n as f64).sqrt();
+        let th = i as f64 * 2.399_963; // golden angle
+        sum += map.depth_at(r, th);
+    }
+    let mean = sum / n as f64;
+    assert!(
+        (mean - depth).abs() < 0.05 * depth,
+        "mean {mean} vs {depth}"
+    );
+    // Coverage: the pad's footprint (widened by the orbit and the patches) over the
+    // inner surface.
+    assert!(
+        stats.coverage > area / stats.surface_area
+            && stats.coverage < 1.6 * area / stats.surface_area
+    );
+}
+
+/// Determinism: equal seeds give bit-identical contact wrenches on the true bowl.
+#[test]
+fn contact_is_deterministic_for_equal_seeds() {
+    let run = |seed| {
+        let bowl = TrueBowl::generate(
+            BowlDimensions::NOMINAL,
+            Pose::translation(600.0, 0.0, 0.0),
+            &TrueBowlVariation::default(),
+            seed,
+        )
+        .unwrap();
+        let mut c = SanderContact::new(SanderModel::default()).unwrap();
+        let s = bowl.closest_point(&Point3::new(90.0, 20.0, 15.0));
+        let dir = -bowl.world_from_bowl().transform_vector(&s.normal);
+        let centre = bowl.world_from_bowl().transform_point(&s.closest) + dir * 1.0;
+        (0..50)
+            .map(|i| {
+                c.evaluate(
+                    &bowl,
+                    &ToolState::at_rest(pose(centre, dir), i as f64 * 1e-4),
+                )
+                .force
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(run(9), run(9));
+    assert_ne!(run(9), run(10));
+}
+
+/// The grain matters: along a radial line the sander's friction and the Preston
+/// coefficient under the pad vary with the earlywood/latewood bands.
+#[test]
+fn wood_bands_modulate_contact() {
+    let bowl = TrueBowl::generate(
+        BowlDimensions::NOMINAL,
+        Pose::identity(),
+        &TrueBowlVariation::default(),
+        21,
+    )
+    .unwrap();
+    let mut c = SanderContact::new(SanderModel::default()).unwrap();
+    let (closest, normal) = to_world(&bowl, &bowl.closest_point(&Point3::new(100.0, 0.0, 30.0)));
+    let dir = -normal;
+    c.evaluate(
+        &bowl,
+        &ToolState::at_rest(pose(closest + dir * 1.0, dir), 0.0),
+    );
+    let ks: Vec<f64> = c
+        .points()
+        .iter()
+        .filter(|p| p.pressure > 0.0)
+        .map(|p| p.preston)
+        .collect();
+    let (lo, hi) = ks
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &k| (a.min(k), b.max(k)));
+    assert!(
+        hi / lo > 3.0,
+        "Preston coefficient under the pad {lo}..{hi}"
+    );
+}
