@@ -164,3 +164,44 @@ impl BtuContact {
         &self.wrench
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bowl::NominalBowl;
+    use crate::profile::BowlDimensions;
+    use arm::Pose;
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    /// Property: the ball's spring and the ball–wood contact act in series, and the hard
+    /// stop takes over after the stroke.
+    #[test]
+    fn spring_and_contact_in_series() {
+        let m = BtuModel::default();
+        let k = 1.0 / (1.0 / m.spring_rate + 1.0 / m.contact_stiffness);
+        assert!((m.elastic_force(3.0) - k * 3.0).abs() < 1e-9);
+        let at_stroke = m.stroke * (m.spring_rate + m.contact_stiffness) / m.contact_stiffness;
+        let beyond = m.elastic_force(at_stroke + 1.0) - m.elastic_force(at_stroke);
+        assert!(beyond > 100.0 * k, "hard stop {beyond} N/mm");
+        assert_eq!(m.elastic_force(-1.0), 0.0);
+    }
+
+    /// Property: rolling resistance is 1 % of the load and opposes the motion.
+    #[test]
+    fn rolling_resistance_opposes_motion() {
+        let bowl = NominalBowl::new(BowlDimensions::NOMINAL, Pose::identity()).unwrap();
+        let mut b = BtuContact::new(BtuModel::default()).unwrap();
+        let pose = Pose::from_parts(
+            Translation3::new(0.0, 0.0, 12.7 - 5.0),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+        );
+        let tool = ToolState {
+            linear_velocity: Vector3::new(0.0, 100.0, 0.0),
+            ..ToolState::at_rest(pose, 0.0)
+        };
+        let w = *b.evaluate(&bowl, &tool);
+        assert!((w.normal_force - b.model().elastic_force(5.0)).abs() < 1e-9);
+        let expect = 0.01 * w.normal_force * 100.0 / (100.0f64.powi(2) + 25.0).sqrt();
+        assert!((w.force.y + expect).abs() < 1e-12, "{:?}", w.force);
+    }
+}

@@ -128,7 +128,7 @@ pub fn estimate_tool_gravity(
         let svd = a.clone().svd(true, true);
         let sv = &svd.singular_values;
         let (max, min) = (sv.max(), sv.min());
-        if !(min > 1e-6 * max) {
+        if min.is_nan() || min <= 1e-6 * max {
             return Err(CellError::BadData(
                 "the orientations do not make the tool's mass, COM and offsets observable (gravity directions nearly coplanar)".into(),
             ));

@@ -473,7 +473,7 @@ mod tests {
         /// sampling), its normal is a unit vector, and the sign says air/wood.
         #[test]
         fn closest_point_is_on_profile_and_closest(
-            t in 0.0f64..1.5707963, off in -60.0f64..60.0, along in -1.0f64..1.0
+            t in 0.0f64..std::f64::consts::FRAC_PI_2, off in -60.0f64..60.0, along in -1.0f64..1.0
         ) {
             let p = nominal();
             // A point near the surface: a wall point pushed along its normal, or a

@@ -162,7 +162,12 @@ impl RemovalMap {
     /// normalised by the weighted cell area so the volume is conserved exactly. When no
     /// cell centre is in reach the containing cell takes it all. Allocation-free.
     pub fn deposit_volume(&mut self, m: f64, r: f64, theta: f64, kernel_radius: f64, volume: f64) {
-        if !(volume > 0.0) || !m.is_finite() || !theta.is_finite() || !r.is_finite() {
+        if volume.is_nan()
+            || volume <= 0.0
+            || !m.is_finite()
+            || !theta.is_finite()
+            || !r.is_finite()
+        {
             return;
         }
         let m = m.clamp(0.0, self.length);

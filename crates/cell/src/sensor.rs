@@ -668,4 +668,28 @@ mod tests {
         assert!((s0 - 0.05).abs() < 0.01, "{s0}");
         assert!(s1 < 0.3 * s0, "{s1} vs {s0}");
     }
+
+    /// Property: the tool's inertia loads the sensor: accelerating the wrist upward by
+    /// a adds m·a, and spinning it about an axis off the COM adds the centripetal force.
+    #[test]
+    fn inertia_loads_the_sensor() {
+        let tool = ToolInertia::thesis_sander();
+        let spec = Jr3Spec {
+            force_noise: 0.0,
+            moment_noise: 0.0,
+            filter: Jr3Filter::Unfiltered,
+            ..Jr3Spec::default()
+        };
+        let s = Jr3Sensor::new(spec, CalibrationChain::thesis(), tool, 1e-3, 1).unwrap();
+        let mut u = SensorInput::static_pose(UnitQuaternion::identity());
+        let rest = s.true_wrench(&u);
+        u.acceleration = Vector3::new(0.0, 0.0, 2000.0); // 2 m/s² up
+        let up = s.true_wrench(&u);
+        assert!((up.force.z - rest.force.z - 0.9 * 2.0).abs() < 1e-9);
+        // Spin about sensor x at 3 rad/s: COM 60 mm out feels ω²·r towards the axis.
+        let mut u = SensorInput::static_pose(UnitQuaternion::identity());
+        u.angular_velocity = Vector3::new(3.0, 0.0, 0.0);
+        let spin = s.true_wrench(&u);
+        assert!((spin.force.z - rest.force.z + 0.9 * 9.0 * 60.0e-3).abs() < 1e-9);
+    }
 }

@@ -427,7 +427,7 @@ impl TrueBowl {
     #[inline]
     fn level(&self, p: &Point3<f64>) -> LevelSample {
         self.level_within(p, f64::INFINITY)
-            .unwrap_or_else(|| unreachable_level())
+            .unwrap_or_else(unreachable_level)
     }
 
     /// Level-set sample at `p`, or `None` when the unwaved distance already exceeds
