@@ -363,8 +363,9 @@ impl BowlProfile {
             };
             s = ns;
             c = nc;
-            // Quadratic convergence: the error left after a step of 1e-9 rad is ~1e-18.
-            if dt.abs() < 1e-9 {
+            // Quadratic convergence: the error left after a step of 1e-6 rad is ~1e-12 rad
+            // (≈ 1e-10 mm on the wall).
+            if dt.abs() < 1e-6 {
                 break;
             }
         }
