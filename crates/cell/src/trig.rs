@@ -16,7 +16,10 @@ const PIO2_2T: f64 = 2.022_266_248_795_950_6e-21;
 /// `(sin x, cos x)`; accurate to ~1e-15 for |x| < 1e6 (rad).
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    let k = (x * FRAC_2_PI).round();
+    // Nearest quarter turn by truncating cast (f64::round is a libm call on baseline x86-64).
+    let y = x * FRAC_2_PI;
+    let ki = (y + if y >= 0.0 { 0.5 } else { -0.5 }) as i64;
+    let k = ki as f64;
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_2T;
     let r2 = r * r;
     let s = r
@@ -33,12 +36,11 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
                     + r2 * (1.0 / 40_320.0
                         + r2 * (-1.0 / 3_628_800.0
                             + r2 * (1.0 / 479_001_600.0 + r2 * (-1.0 / 87_178_291_200.0)))))));
-    match (k as i64).rem_euclid(4) {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    // Quadrant selection without branches (the quadrant of a texture phase is random,
+    // so a match would mispredict): rotate (s, c) by k quarter turns.
+    let q = (ki & 3) as usize;
+    let sel = [(s, c), (c, -s), (-s, -c), (-c, s)];
+    sel[q]
 }
 
 #[cfg(test)]

@@ -109,7 +109,8 @@ impl WoodGrain {
         let along = d.dot(&self.pith_direction);
         let rho2 = (d.norm_squared() - along * along).max(0.0);
         let x = rho2.sqrt() * (1.0 / self.ring_width);
-        let b = self.latewood_indicator(x - x.floor());
+        // x ≥ 0, so truncation is floor (and avoids a libm call).
+        let b = self.latewood_indicator(x - (x as u64) as f64);
         let (e, l) = (&self.earlywood, &self.latewood);
         let h = e.relative_hardness + (l.relative_hardness - e.relative_hardness) * b;
         let hr = h * (1.0 / e.relative_hardness);
