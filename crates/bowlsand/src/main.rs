@@ -2,6 +2,7 @@
 
 mod io;
 mod kin;
+mod sensor_cmd;
 
 use clap::{Parser, Subcommand};
 
@@ -17,12 +18,16 @@ struct Cli {
 enum Command {
     /// Kinematics of the arm: fk, ik, motor, joints.
     Kin(kin::KinArgs),
+    /// The force sensor: calibration from static weights, tool mass and COM.
+    #[command(subcommand)]
+    Sensor(sensor_cmd::SensorCommand),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     let code = match cli.command {
         Command::Kin(args) => kin::run(args)?,
+        Command::Sensor(command) => sensor_cmd::run(&command)?,
     };
     std::process::exit(code);
 }

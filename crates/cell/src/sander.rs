@@ -1,0 +1,619 @@
+//! Contact of the orbital sander's compliant pad with the bowl (thesis §3.4, §5.1.4).
+//!
+//! # Model
+//!
+//! The Ø76 mm pad face is sampled by `N = m·n²` points in `n` equal-width rings, ring `j`
+//! holding `m(2j+1)` points at its area-centroid radius (staggered between rings), so
+//! every point stands for the same area `a = πR²/N`. Each point is a Winkler element:
+//!
+//! ```text
+//! δ  = −d(x)                          penetration along the surface normal, mm (d: signed distance)
+//! k  = (1/k_foam + 1/k_wood(x))⁻¹      series stiffness of foam and wood, N/mm³
+//! p  = max(0, k·δ + k_b·(δ − t_f)⁺ + c·δ̇),   c = τ_d·k      pressure, N/mm² (MPa)
+//! τ  = −p·(μ(x)·v_t/√(|v_t|² + v_ε²) + β·v_t)                 tangential traction, N/mm²
+//! F  = Σ a·(p·n + τ),  M = Σ (x − c) × a·(p·n + τ)            on the tool at the pad centre c
+//! ```
+//!
+//! `t_f` is the foam thickness (beyond it the rigid backing plate, `k_b`, takes over),
+//! `v_t` the point's velocity relative to the wood, tangential part, including the
+//! orbit. Coulomb friction is *regularised* by `v/√(v² + v_ε²)` (smooth, bounded slope
+//! `μp/v_ε` at rest, so explicit integrators stay stable); `β` adds the abrasive's
+//! speed-proportional (viscous) part.
+//!
+//! **Orbit**: the pad centre runs on a circle of diameter `e₀` (default 5 mm, a 3/16"
+//! finishing orbit) at 8000 rpm about the spindle axis; the pad does not turn relative to
+//! the housing (fixed orbit, as a finishing "orbital" sander) unless `pad_spin_ratio ≠ 0`
+//! (a random-orbit pad's free spin, prescribed as a fraction of the orbit rate). Every
+//! pad point thus slides at ≈ `π·e₀·8000/60 ≈ 2.1 m/s` in a direction that turns at
+//! 133 Hz: the "severe, highly dynamic" disturbance of §5.1.4.
+//!
+//! # Frames and units
+//!
+//! The tool frame ([`ToolState::pose`]) has its origin at the pad centre on the pad
+//! face (the spindle axis, not orbiting) and its z axis along the pad's outward normal
+//! (from the sander towards the work). Output wrench: the force the *wood applies to
+//! the tool*, world frame, N, and its moment about the pad centre, N·mm.
+
+use arm::Pose;
+use nalgebra::{Point3, Vector3};
+
+use crate::bowl::{BowlSurface, SurfaceSample};
+use crate::error::{CellError, in_range, non_negative, positive};
+use crate::profile::ProfileSegment;
+
+/// The sander's motion parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitalMotion {
+    /// Orbit rate, rpm (thesis §3.4: 8000).
+    pub speed_rpm: f64,
+    /// Orbit diameter, mm (3/16" ≈ 4.8 mm is the common finishing orbit; 5 mm default).
+    pub orbit_diameter: f64,
+    /// Pad spin rate as a fraction of the orbit rate (0 = fixed orbit; a free
+    /// random-orbit pad under load spins at a few percent).
+    pub pad_spin_ratio: f64,
+    /// Orbit phase at t = 0, rad.
+    pub phase: f64,
+}
+
+impl Default for OrbitalMotion {
+    fn default() -> Self {
+        Self {
+            speed_rpm: 8000.0,
+            orbit_diameter: 5.0,
+            pad_spin_ratio: 0.0,
+            phase: 0.0,
+        }
+    }
+}
+
+impl OrbitalMotion {
+    /// Orbit angular rate ω = 2π·rpm/60, rad/s.
+    pub fn angular_rate(&self) -> f64 {
+        self.speed_rpm * std::f64::consts::TAU / 60.0
+    }
+
+    /// Sliding speed of every pad point from the orbit alone, `ω·e₀/2`, mm/s.
+    pub fn orbit_speed(&self) -> f64 {
+        self.angular_rate() * 0.5 * self.orbit_diameter
+    }
+}
+
+/// The pad and abrasive: geometry, compliance, damping, friction and sampling.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PadModel {
+    /// Pad radius R, mm (3" pad: 38 mm).
+    pub radius: f64,
+    /// Winkler modulus of the foam interface pad, N/mm³: compressive modulus ≈ 0.1 MPa
+    /// over 10 mm of foam → 0.01 N/mm³ (10 N on the full face compresses it 0.22 mm).
+    pub foam_modulus: f64,
+    /// Foam thickness t_f, mm; beyond it the backing plate bottoms out.
+    pub foam_thickness: f64,
+    /// Winkler modulus added once the foam is fully compressed, N/mm³.
+    pub backing_modulus: f64,
+    /// Damping time constant τ_d (c = τ_d·k), s: 0.25 ms gives a loss factor ≈ 0.2
+    /// at the 133 Hz orbit, typical of polyurethane foam.
+    pub damping_time: f64,
+    /// Viscous part of the abrasive's friction β, s/mm (5·10⁻⁵: +0.1 on μ at 2 m/s).
+    pub viscous_friction: f64,
+    /// Regularisation speed of Coulomb friction v_ε, mm/s.
+    pub stiction_velocity: f64,
+    /// Number of equal-width rings n.
+    pub rings: usize,
+    /// Points in the innermost ring m (ring j has m(2j+1)).
+    pub points_in_first_ring: usize,
+    /// Split the cells the contact front crosses into 2×2 sub-cells (one level).
+    pub refine_fronts: bool,
+}
+
+impl Default for PadModel {
+    /// The 3M 3" pad. Sampling: 4 rings with 4, 12, 20, 28 cells (64 in all, ≈ 8.4 mm
+    /// apart), fronts refined. On the wall at 10 N with edge contacts of 5–20° tilt the
+    /// force stays within 6 % of a 3456-cell reference over a whole orbit (test
+    /// `partial_contact_and_sampling_convergence`; flat contacts within 1–2 %), at a
+    /// fifth of the 100-cell cost that would bring it to ≈ 4 %. A pad straddling the
+    /// rim's square corner is the weak case (errors up to ≈ 40 %): use ≥ 12 rings there.
+    fn default() -> Self {
+        Self {
+            radius: 38.0,
+            foam_modulus: 0.01,
+            foam_thickness: 10.0,
+            backing_modulus: 1.0,
+            damping_time: 2.5e-4,
+            viscous_friction: 5e-5,
+            stiction_velocity: 5.0,
+            rings: 4,
+            points_in_first_ring: 4,
+            refine_fronts: true,
+        }
+    }
+}
+
+/// The sander model: pad and motion.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct SanderModel {
+    /// Pad, compliance and friction.
+    pub pad: PadModel,
+    /// Orbit.
+    pub orbit: OrbitalMotion,
+}
+
+impl SanderModel {
+    /// Checks every parameter; errors name the value and its allowed range.
+    pub fn validated(self) -> Result<Self, CellError> {
+        let p = &self.pad;
+        in_range("pad radius (mm)", p.radius, 1.0, 500.0, "mm")?;
+        positive("foam modulus (N/mm³)", p.foam_modulus, "N/mm³")?;
+        positive("foam thickness (mm)", p.foam_thickness, "mm")?;
+        non_negative("backing modulus (N/mm³)", p.backing_modulus, "N/mm³")?;
+        non_negative("damping time (s)", p.damping_time, "s")?;
+        non_negative("viscous friction (s/mm)", p.viscous_friction, "s/mm")?;
+        positive("stiction velocity (mm/s)", p.stiction_velocity, "mm/s")?;
+        in_range("pad rings", p.rings as f64, 1.0, 64.0, "")?;
+        in_range(
+            "points in the first ring",
+            p.points_in_first_ring as f64,
+            1.0,
+            64.0,
+            "",
+        )?;
+        let o = &self.orbit;
+        in_range("orbit speed (rpm)", o.speed_rpm, 0.0, 30_000.0, "rpm")?;
+        in_range("orbit diameter (mm)", o.orbit_diameter, 0.0, 20.0, "mm")?;
+        in_range("pad spin ratio", o.pad_spin_ratio, -1.0, 1.0, "")?;
+        in_range("orbit phase (rad)", o.phase, -1e6, 1e6, "rad")?;
+        Ok(self)
+    }
+}
+
+/// Pose and velocity of the tool (pad centre frame) in the world, and the time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToolState {
+    /// Pad-centre frame in the world (z along the pad's outward normal), mm.
+    pub pose: Pose,
+    /// Velocity of the pad centre, world frame, mm/s.
+    pub linear_velocity: Vector3<f64>,
+    /// Angular velocity of the tool, world frame, rad/s.
+    pub angular_velocity: Vector3<f64>,
+    /// Simulation time, s (sets the orbit phase).
+    pub time: f64,
+}
+
+impl ToolState {
+    /// A tool at rest at `pose` at time `time`.
+    pub fn at_rest(pose: Pose, time: f64) -> Self {
+        Self {
+            pose,
+            linear_velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+            time,
+        }
+    }
+}
+
+/// Total contact wrench and contact summary of one evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactWrench {
+    /// Force the wood applies to the tool, world frame, N.
+    pub force: Vector3<f64>,
+    /// Moment of that force about the tool reference point (pad centre), world, N·mm.
+    pub moment: Vector3<f64>,
+    /// Magnitude of the summed normal (pressure) forces, N.
+    pub normal_force: f64,
+    /// Magnitude of the summed tangential (friction / rolling) forces, N.
+    pub tangential_force: f64,
+    /// Pad area in contact, mm².
+    pub contact_area: f64,
+    /// Fraction of the pad's sample points in contact, 0–1.
+    pub contact_fraction: f64,
+    /// Largest penetration, mm.
+    pub max_penetration: f64,
+}
+
+impl ContactWrench {
+    /// No contact.
+    pub const NONE: Self = Self {
+        force: Vector3::new(0.0, 0.0, 0.0),
+        moment: Vector3::new(0.0, 0.0, 0.0),
+        normal_force: 0.0,
+        tangential_force: 0.0,
+        contact_area: 0.0,
+        contact_fraction: 0.0,
+        max_penetration: 0.0,
+    };
+
+    /// The force the tool applies to the workpiece (DESIGN §3 convention), world, N.
+    pub fn force_on_workpiece(&self) -> Vector3<f64> {
+        -self.force
+    }
+}
+
+/// One sample cell of the pad face: an annular sector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PadCell {
+    /// Centroid offset from the pad centre, pad frame, mm.
+    x: f64,
+    /// Centroid offset from the pad centre, pad frame, mm.
+    y: f64,
+    /// Unit radial direction of the cell (cos α, sin α).
+    radial: (f64, f64),
+    /// Radial width, mm.
+    dr: f64,
+    /// Tangential width at the centroid, mm.
+    dt: f64,
+    /// Largest half-spread of the penetration over the cell, `½√(dr² + dt²)`, mm.
+    reach: f64,
+}
+
+/// Per-point contact state of the last evaluation (what material removal needs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PadPointState {
+    /// Closest surface point to the pad point, bowl frame, mm.
+    pub surface_point: Point3<f64>,
+    /// Contact pressure, N/mm² (MPa); 0 when out of contact.
+    pub pressure: f64,
+    /// Tangential sliding speed relative to the wood, mm/s.
+    pub slide_speed: f64,
+    /// Local Preston coefficient, mm²/N.
+    pub preston: f64,
+    /// Profile piece of the contact point.
+    pub segment: ProfileSegment,
+    /// Profile foot radius of the contact point, mm (see [`crate::SurfaceSample`]).
+    pub profile_r: f64,
+    /// Profile foot height of the contact point, mm.
+    pub profile_z: f64,
+}
+
+impl PadPointState {
+    const IDLE: Self = Self {
+        surface_point: Point3::new(0.0, 0.0, 0.0),
+        pressure: 0.0,
+        slide_speed: 0.0,
+        preston: 0.0,
+        segment: ProfileSegment::Flat,
+        profile_r: 0.0,
+        profile_z: 0.0,
+    };
+}
+
+/// The sander's contact evaluator: the model plus preallocated per-point workspace.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SanderContact {
+    model: SanderModel,
+    /// Pad-plane sample cells.
+    samples: Vec<PadCell>,
+    /// Area each sample stands for, mm².
+    sample_area: f64,
+    points: Vec<PadPointState>,
+    wrench: ContactWrench,
+}
+
+impl SanderContact {
+    /// A contact evaluator for a validated model (allocates its workspace once).
+    pub fn new(model: SanderModel) -> Result<Self, CellError> {
+        let model = model.validated()?;
+        let (samples, sample_area) = pad_samples(&model.pad);
+        let points = vec![PadPointState::IDLE; samples.len()];
+        Ok(Self {
+            model,
+            samples,
+            sample_area,
+            points,
+            wrench: ContactWrench::NONE,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &SanderModel {
+        &self.model
+    }
+
+    /// Number of pad sample points.
+    pub fn sample_count(&self) -> usize {
+        self.samples.len()
+    }
+
+    /// Area each sample point stands for, mm².
+    pub fn sample_area(&self) -> f64 {
+        self.sample_area
+    }
+
+    /// Per-point states of the last evaluation.
+    pub fn points(&self) -> &[PadPointState] {
+        &self.points
+    }
+
+    /// The last evaluation's wrench.
+    pub fn wrench(&self) -> &ContactWrench {
+        &self.wrench
+    }
+
+    /// Evaluates the pad's contact with `bowl` for the tool state `tool` (see the module
+    /// docs for the model). Allocation-free; cost ∝ number of sample points.
+    pub fn evaluate<S: BowlSurface + ?Sized>(
+        &mut self,
+        bowl: &S,
+        tool: &ToolState,
+    ) -> &ContactWrench {
+        let pad = &self.model.pad;
+        let orbit = &self.model.orbit;
+        // Tool in the bowl frame.
+        let wb = bowl.world_from_bowl();
+        let bt = wb.inverse() * tool.pose;
+        let rot = bt.rotation.to_rotation_matrix();
+        let rm = rot.matrix();
+        let centre = Point3::from(bt.translation.vector);
+        let v_c = wb.inverse_transform_vector(&tool.linear_velocity);
+        let w_b = wb.inverse_transform_vector(&tool.angular_velocity);
+        // Orbit and spin.
+        let omega = orbit.angular_rate();
+        let phase = omega * tool.time + orbit.phase;
+        let (sp, cp) = phase.sin_cos();
+        let e = 0.5 * orbit.orbit_diameter;
+        let ecc = Vector3::new(e * cp, e * sp, 0.0);
+        let v_orbit = Vector3::new(-e * omega * sp, e * omega * cp, 0.0);
+        let spin_rate = orbit.pad_spin_ratio * omega;
+        let (ss, cs) = (spin_rate * tool.time).sin_cos();
+
+        let n_total = self.samples.len();
+        let mut force = Vector3::zeros();
+        let mut moment = Vector3::zeros();
+        let mut normal_sum = Vector3::zeros();
+        let mut tangential_sum = Vector3::zeros();
+        let mut max_pen = 0.0f64;
+        let a = self.sample_area;
+        // Quick reject: the whole pad (with orbit) is farther than its own size.
+        let reach = pad.radius + e + 1.0;
+        let far = bowl.query_within(&centre, reach).is_none();
+        let mut area_in_contact = 0.0;
+        let frame = CellFrame {
+            rm: *rm,
+            centre,
+            v_c,
+            w_b,
+            ecc,
+            v_orbit,
+            spin_rate,
+            spin: (cs, ss),
+        };
+        for (k, cell) in self.samples.iter().enumerate() {
+            let state = &mut self.points[k];
+            *state = PadPointState::IDLE;
+            if far {
+                continue;
+            }
+            let Some(mut c) = cell_contact(
+                bowl,
+                pad,
+                &frame,
+                cell.x,
+                cell.y,
+                cell.radial,
+                cell.dr,
+                cell.dt,
+                a,
+            ) else {
+                continue;
+            };
+            // Cells the contact front crosses are split in 2×2 sub-cells (one level), so
+            // fronts and edges (the rim's corner) are resolved where they are.
+            if c.fraction < 1.0 && pad.refine_fronts {
+                let (ur, ut) = cell.radial;
+                let (tr, tt) = (-ut, ur);
+                let mut sum = CellResult::ZERO;
+                for (sr, st) in [(-0.25, -0.25), (-0.25, 0.25), (0.25, -0.25), (0.25, 0.25)] {
+                    let (ox, oy) = (
+                        sr * cell.dr * ur + st * cell.dt * tr,
+                        sr * cell.dr * ut + st * cell.dt * tt,
+                    );
+                    if let Some(sub) = cell_contact(
+                        bowl,
+                        pad,
+                        &frame,
+                        cell.x + ox,
+                        cell.y + oy,
+                        cell.radial,
+                        0.5 * cell.dr,
+                        0.5 * cell.dt,
+                        0.25 * a,
+                    ) {
+                        sum.accumulate(&sub);
+                    }
+                }
+                if sum.fraction <= 0.0 {
+                    continue;
+                }
+                c = sum;
+            }
+            force += c.force_n + c.force_t;
+            moment += c.moment;
+            normal_sum += c.force_n;
+            tangential_sum += c.force_t;
+            area_in_contact += c.fraction * a;
+            max_pen = max_pen.max(c.penetration);
+            *state = PadPointState {
+                surface_point: c.surface.closest,
+                pressure: c.pressure,
+                slide_speed: c.slide_speed,
+                preston: c.preston,
+                segment: c.surface.segment,
+                profile_r: c.surface.profile_r,
+                profile_z: c.surface.profile_z,
+            };
+        }
+        self.wrench = ContactWrench {
+            force: wb.transform_vector(&force),
+            moment: wb.transform_vector(&moment),
+            normal_force: normal_sum.norm(),
+            tangential_force: tangential_sum.norm(),
+            contact_area: area_in_contact,
+            contact_fraction: area_in_contact / (a * n_total as f64),
+            max_penetration: max_pen,
+        };
+        &self.wrench
+    }
+}
+
+/// The tool's motion in the bowl frame, shared by all cells of one evaluation.
+struct CellFrame {
+    rm: nalgebra::Matrix3<f64>,
+    centre: Point3<f64>,
+    v_c: Vector3<f64>,
+    w_b: Vector3<f64>,
+    ecc: Vector3<f64>,
+    v_orbit: Vector3<f64>,
+    spin_rate: f64,
+    spin: (f64, f64),
+}
+
+/// The contact of one (sub-)cell.
+#[derive(Clone, Copy)]
+struct CellResult {
+    force_n: Vector3<f64>,
+    force_t: Vector3<f64>,
+    moment: Vector3<f64>,
+    /// Contact fraction of the cell, relative to the *parent* cell's area when summed.
+    fraction: f64,
+    penetration: f64,
+    /// Mean pressure over the cell, N/mm².
+    pressure: f64,
+    slide_speed: f64,
+    preston: f64,
+    surface: SurfaceSample,
+}
+
+impl CellResult {
+    const ZERO: Self = Self {
+        force_n: Vector3::new(0.0, 0.0, 0.0),
+        force_t: Vector3::new(0.0, 0.0, 0.0),
+        moment: Vector3::new(0.0, 0.0, 0.0),
+        fraction: 0.0,
+        penetration: 0.0,
+        pressure: 0.0,
+        slide_speed: 0.0,
+        preston: 0.0,
+        surface: SurfaceSample {
+            signed_distance: 0.0,
+            normal: Vector3::new(0.0, 0.0, 1.0),
+            closest: Point3::new(0.0, 0.0, 0.0),
+            segment: ProfileSegment::Flat,
+            profile_r: 0.0,
+            profile_z: 0.0,
+        },
+    };
+
+    /// Adds a sub-cell (a quarter of the parent): forces add, fraction and pressure
+    /// average, the deepest sub-cell's surface data are kept.
+    fn accumulate(&mut self, sub: &CellResult) {
+        self.force_n += sub.force_n;
+        self.force_t += sub.force_t;
+        self.moment += sub.moment;
+        self.fraction += 0.25 * sub.fraction;
+        self.pressure += 0.25 * sub.pressure;
+        if sub.penetration >= self.penetration || self.slide_speed == 0.0 {
+            self.penetration = self.penetration.max(sub.penetration);
+            self.slide_speed = sub.slide_speed;
+            self.preston = sub.preston;
+            self.surface = sub.surface;
+        }
+    }
+}
+
+/// Contact of one pad cell centred at pad offset `(x, y)` with radial direction
+/// `radial`, widths `dr × dt` and area `area` (see the module docs).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn cell_contact<S: BowlSurface + ?Sized>(
+    bowl: &S,
+    pad: &PadModel,
+    f: &CellFrame,
+    x: f64,
+    y: f64,
+    radial: (f64, f64),
+    dr: f64,
+    dt: f64,
+    area: f64,
+) -> Option<CellResult> {
+    let (cs, ss) = f.spin;
+    let (rx, ry) = (cs * x - ss * y, ss * x + cs * y);
+    let local = Vector3::new(f.ecc.x + rx, f.ecc.y + ry, 0.0);
+    let v_local = f.v_orbit + Vector3::new(-f.spin_rate * ry, f.spin_rate * rx, 0.0);
+    let arm = f.rm * local;
+    let p_x = f.centre + arm;
+    let reach = 0.5 * (dr * dr + dt * dt).sqrt();
+    let s = bowl.query_within(&p_x, reach)?;
+    let pen = -s.signed_distance;
+    let n = s.normal;
+    // Penetration gradient over the pad plane, in the cell's radial/tangential axes.
+    let nl = f.rm.tr_mul(&n);
+    let (cr, sr) = (cs * radial.0 - ss * radial.1, ss * radial.0 + cs * radial.1);
+    let g_r = nl.x * cr + nl.y * sr;
+    let g_t = -nl.x * sr + nl.y * cr;
+    let (wr, wt) = (g_r * dr, g_t * dt);
+    let w = 0.5 * (wr * wr + wt * wt).sqrt();
+    // Mean positive penetration and contact fraction of the cell for a linear
+    // penetration field spread uniformly over ±w.
+    let (mean_pen, frac) = if pen >= w {
+        (pen, 1.0)
+    } else if pen <= -w {
+        return None;
+    } else {
+        let u = pen + w;
+        (u * u / (4.0 * w), u / (2.0 * w))
+    };
+    let v = f.v_c + f.w_b.cross(&arm) + f.rm * v_local;
+    let vn = v.dot(&n);
+    let wood = bowl.wood_at(&s.closest);
+    let k_s = 1.0 / (1.0 / pad.foam_modulus + 1.0 / wood.stiffness);
+    let bottom = (pen - pad.foam_thickness).max(0.0);
+    let p = k_s * mean_pen + pad.backing_modulus * bottom - pad.damping_time * k_s * vn * frac;
+    if p <= 0.0 {
+        return None;
+    }
+    let vt = v - n * vn;
+    let speed = vt.norm();
+    let mu = wood.friction / (speed * speed + pad.stiction_velocity * pad.stiction_velocity).sqrt()
+        + pad.viscous_friction;
+    let force_n = n * (p * area);
+    let force_t = vt * (-p * area * mu);
+    Some(CellResult {
+        force_n,
+        force_t,
+        moment: arm.cross(&(force_n + force_t)),
+        fraction: frac,
+        penetration: pen,
+        pressure: p,
+        slide_speed: speed,
+        preston: wood.preston,
+        surface: s,
+    })
+}
+
+/// Equal-area pad cells: `n` equal-width rings, ring j with m(2j+1) annular sectors,
+/// each represented at its area centroid radius `(2/3)(r₁³ − r₀³)/(r₁² − r₀²)`,
+/// alternate rings rotated by half a pitch. Returns the cells and the area per cell.
+fn pad_samples(pad: &PadModel) -> (Vec<PadCell>, f64) {
+    let (n, m) = (pad.rings, pad.points_in_first_ring);
+    let width = pad.radius / n as f64;
+    let mut cells = Vec::with_capacity(m * n * n);
+    for j in 0..n {
+        let (r0, r1) = (j as f64 * width, (j + 1) as f64 * width);
+        let rc = 2.0 / 3.0 * (r1.powi(3) - r0.powi(3)) / (r1 * r1 - r0 * r0);
+        let count = m * (2 * j + 1);
+        let pitch = std::f64::consts::TAU / count as f64;
+        let offset = if j % 2 == 1 { 0.5 * pitch } else { 0.0 };
+        for i in 0..count {
+            let a = offset + pitch * i as f64;
+            let (dr, dt) = (width, rc * pitch);
+            cells.push(PadCell {
+                x: rc * a.cos(),
+                y: rc * a.sin(),
+                radial: (a.cos(), a.sin()),
+                dr,
+                dt,
+                reach: 0.5 * (dr * dr + dt * dt).sqrt(),
+            });
+        }
+    }
+    let area = std::f64::consts::PI * pad.radius * pad.radius / cells.len() as f64;
+    (cells, area)
+}
