@@ -12,9 +12,14 @@
 //!
 //! Units: mm, rad, s everywhere (DESIGN §3). Functions allocate nothing unless
 //! their docs say so.
+//!
+//! Dynamics: [`dynamics`] (inverse/forward dynamics, mass and Coriolis matrices,
+//! regressor, identification, sensorless force estimation, the A465's assumed inertial
+//! preset) and [`urdf`] (URDF export with the inertial model).
 
 #![warn(missing_docs)]
 
+pub mod dynamics;
 pub mod ik;
 pub mod kinematics;
 pub mod math;
@@ -23,6 +28,7 @@ pub mod motor;
 pub mod numeric_ik;
 pub mod pose;
 pub mod robot_file;
+pub mod urdf;
 
 pub use ik::{AnalyticIk, Elbow, IkCandidate, IkError, IkSolution, Label, Reach, Stance, Wrist};
 pub use kinematics::{SingularityMeasure, forward_kinematics, jacobian, singularity_measure};
