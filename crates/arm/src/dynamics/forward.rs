@@ -118,6 +118,8 @@ pub fn potential_energy(d: &ArmDynamics, q: &JointVector) -> Result<f64, Dynamic
     // The composite of all bodies holds Σ m and Σ m c (about frame 0's origin, frame 0).
     let all = &chain.composite[0];
     let first_moment_world = d.world_from_frame0 * all.first_moment + d.frame0_origin_m * all.mass;
-    let g_world = d.world_from_frame0 * d.gravity_frame0;
+    // Gravity straight from the model, not from the frame-0 vector the RNEA uses, so that
+    // tests of g = ∂V/∂q also check how the Base transform enters.
+    let g_world = nalgebra::Vector3::new(0.0, 0.0, -d.model.gravity_m_s2);
     Ok(-g_world.dot(&first_moment_world))
 }
