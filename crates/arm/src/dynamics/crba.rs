@@ -25,7 +25,7 @@
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
 use crate::dynamics::rnea::{Trig, local_rotation, trig};
-use crate::dynamics::{ArmDynamics, BodyParameters, DynamicsError, check_finite};
+use crate::dynamics::{ArmDynamics, BodyParameters, DynamicsError, all_finite, check_finite};
 use crate::model::{JOINT_COUNT, JointVector};
 
 /// A spatial motion vector about O: (angular, linear at O).
@@ -100,9 +100,153 @@ pub(crate) fn spatial_chain(d: &ArmDynamics, cs: &Trig) -> SpatialChain {
     SpatialChain { motion, composite }
 }
 
+/// A symmetric 3×3 tensor by its six entries.
+#[derive(Clone, Copy, Debug)]
+struct Sym {
+    xx: f64,
+    yy: f64,
+    zz: f64,
+    xy: f64,
+    xz: f64,
+    yz: f64,
+}
+
+/// A (composite) body in a link frame: mass, first moment, inertia about the origin.
+#[derive(Clone, Copy, Debug)]
+struct Local {
+    m: f64,
+    h: [f64; 3],
+    i: Sym,
+}
+
+impl Local {
+    #[inline(always)]
+    fn of(b: &BodyParameters) -> Self {
+        let i = &b.inertia;
+        Local {
+            m: b.mass,
+            h: [b.first_moment.x, b.first_moment.y, b.first_moment.z],
+            i: Sym {
+                xx: i[(0, 0)],
+                yy: i[(1, 1)],
+                zz: i[(2, 2)],
+                xy: i[(0, 1)],
+                xz: i[(0, 2)],
+                yz: i[(1, 2)],
+            },
+        }
+    }
+}
+
+/// `Rz(θ) S Rz(θ)ᵀ` with `c2 = cos 2θ`, `s2 = sin 2θ`: the x–y block turns by 2θ.
+#[inline(always)]
+fn rotate_xy(s: &Sym, c: f64, sn: f64, c2: f64, s2: f64) -> Sym {
+    let mean = 0.5 * (s.xx + s.yy);
+    let half = 0.5 * (s.xx - s.yy);
+    Sym {
+        xx: mean + half * c2 - s.xy * s2,
+        yy: mean - half * c2 + s.xy * s2,
+        xy: half * s2 + s.xy * c2,
+        xz: c * s.xz - sn * s.yz,
+        yz: sn * s.xz + c * s.yz,
+        zz: s.zz,
+    }
+}
+
+/// `Rx(α) S Rx(α)ᵀ`: the y–z block turns by 2α.
+#[inline(always)]
+fn rotate_yz(s: &Sym, c: f64, sn: f64, c2: f64, s2: f64) -> Sym {
+    let mean = 0.5 * (s.yy + s.zz);
+    let half = 0.5 * (s.yy - s.zz);
+    Sym {
+        yy: mean + half * c2 - s.yz * s2,
+        zz: mean - half * c2 + s.yz * s2,
+        yz: half * s2 + s.yz * c2,
+        xy: c * s.xy - sn * s.xz,
+        xz: sn * s.xy + c * s.xz,
+        xx: s.xx,
+    }
+}
+
+/// `Rx(α)·Rz(θ)·v` by the two plane rotations (8 multiplications).
+#[inline(always)]
+fn rotate(v: [f64; 3], (ct, st): (f64, f64), ca: f64, sa: f64) -> [f64; 3] {
+    let x = ct * v[0] - st * v[1];
+    let y = st * v[0] + ct * v[1];
+    [x, ca * y - sa * v[2], sa * y + ca * v[2]]
+}
+
+#[inline(always)]
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
 /// Rigid-body mass matrix on precomputed trig values, no checks.
+///
+/// Composite-rigid-body algorithm in link frames (Featherstone), specialised to Craig DH
+/// joints: composite inertias move from frame i+1 to frame i by two plane rotations
+/// (θ about z, then α about x, each turning a 2×2 block by the double angle) and the
+/// parallel-axis shift; then each column's momentum `Iᶜⱼ ẑ` travels down the chain and
+/// its z moment in frame i is `Mᵢⱼ`. (The frame-0 form in [`spatial_chain`] gives the
+/// same matrix and serves the derivatives; this one is about twice as fast.)
 #[inline(always)]
 pub(crate) fn mass_matrix_core(d: &ArmDynamics, cs: &Trig) -> Matrix6<f64> {
+    const N: usize = JOINT_COUNT;
+    let mut comp = [Local::of(&d.bodies[N - 1]); N];
+    for i in (0..N - 1).rev() {
+        let child = &comp[i + 1];
+        let jn = &d.joints[i + 1];
+        let (ct, st) = cs[i + 1];
+        let (ca, sa) = (jn.cos_alpha, jn.sin_alpha);
+        let r1 = rotate_xy(&child.i, ct, st, ct * ct - st * st, 2.0 * ct * st);
+        let r2 = rotate_yz(&r1, ca, sa, ca * ca - sa * sa, 2.0 * ca * sa);
+        let h = rotate(child.h, (ct, st), ca, sa);
+        let p = [jn.origin_m.x, jn.origin_m.y, jn.origin_m.z];
+        let m = child.m;
+        // I' = R I Rᵀ + m(p·p 1 − p pᵀ) + (2 p·h 1 − h pᵀ − p hᵀ).
+        let pp = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+        let ph = p[0] * h[0] + p[1] * h[1] + p[2] * h[2];
+        let diag = m * pp + 2.0 * ph;
+        let own = Local::of(&d.bodies[i]);
+        comp[i] = Local {
+            m: own.m + m,
+            h: [own.h[0] + h[0] + m * p[0], own.h[1] + h[1] + m * p[1], own.h[2] + h[2] + m * p[2]],
+            i: Sym {
+                xx: own.i.xx + r2.xx + diag - m * p[0] * p[0] - 2.0 * h[0] * p[0],
+                yy: own.i.yy + r2.yy + diag - m * p[1] * p[1] - 2.0 * h[1] * p[1],
+                zz: own.i.zz + r2.zz + diag - m * p[2] * p[2] - 2.0 * h[2] * p[2],
+                xy: own.i.xy + r2.xy - m * p[0] * p[1] - h[0] * p[1] - p[0] * h[1],
+                xz: own.i.xz + r2.xz - m * p[0] * p[2] - h[0] * p[2] - p[0] * h[2],
+                yz: own.i.yz + r2.yz - m * p[1] * p[2] - h[1] * p[2] - p[1] * h[2],
+            },
+        };
+    }
+    let mut out = Matrix6::zeros();
+    for j in 0..N {
+        let c = &comp[j];
+        // Momentum of composite j turning about its own z: (I ẑ; −h × ẑ).
+        let mut n = [c.i.xz, c.i.yz, c.i.zz];
+        let mut f = [-c.h[1], c.h[0], 0.0];
+        out[(j, j)] = n[2];
+        for i in (0..j).rev() {
+            let jn = &d.joints[i + 1];
+            let (ca, sa) = (jn.cos_alpha, jn.sin_alpha);
+            f = rotate(f, cs[i + 1], ca, sa);
+            let rn = rotate(n, cs[i + 1], ca, sa);
+            let p = [jn.origin_m.x, jn.origin_m.y, jn.origin_m.z];
+            let pf = cross(&p, &f);
+            n = [rn[0] + pf[0], rn[1] + pf[1], rn[2] + pf[2]];
+            out[(i, j)] = n[2];
+            out[(j, i)] = n[2];
+        }
+    }
+    out
+}
+
+/// The same matrix from the frame-0 spatial chain (`Mᵢⱼ = sᵢᵀ Iᶜⱼ sⱼ`); kept as the
+/// reference the fast form is tested against.
+#[cfg(test)]
+pub(crate) fn mass_matrix_frame0(d: &ArmDynamics, cs: &Trig) -> Matrix6<f64> {
     let c = spatial_chain(d, cs);
     let mut m = Matrix6::zeros();
     for j in 0..JOINT_COUNT {
@@ -123,7 +267,7 @@ pub(crate) fn mass_matrix_core(d: &ArmDynamics, cs: &Trig) -> Matrix6<f64> {
 pub fn mass_matrix(d: &ArmDynamics, q: &JointVector) -> Result<Matrix6<f64>, DynamicsError> {
     check_finite("joint angle", q)?;
     let m = mass_matrix_core(d, &trig(d, q));
-    if m.iter().all(|x| x.is_finite()) {
+    if all_finite(m.as_slice()) {
         Ok(m)
     } else {
         Err(DynamicsError::NonFiniteResult { what: "mass matrix" })
@@ -174,9 +318,31 @@ pub fn coriolis_matrix(d: &ArmDynamics, q: &JointVector, v: &JointVector) -> Res
             c[(k, j)] = 0.5 * sum;
         }
     }
-    if c.iter().all(|x| x.is_finite()) {
+    if all_finite(c.as_slice()) {
         Ok(c)
     } else {
         Err(DynamicsError::NonFiniteResult { what: "Coriolis matrix" })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn link_frame_crba_equals_the_frame0_form() {
+        // Protects the specialised plane-rotation CRBA against the plain spatial-algebra
+        // form the Coriolis derivatives use, so both describe the same M(q).
+        let arm = crate::model::SerialArm::crs_a465().with_base(
+            crate::pose::WorldCoordinates::from_array([10.0, 20.0, 30.0, 0.4, -0.3, 0.2]).to_pose(),
+        );
+        let d = ArmDynamics::new(&arm, &crate::dynamics::DynamicModel::crs_a465()).unwrap();
+        for k in 0..20 {
+            let q = JointVector::from_fn(|i, _| ((k * 7 + i * 3) as f64 * 0.37).sin() * 3.0);
+            let cs = trig(&d, &q);
+            let a = mass_matrix_core(&d, &cs);
+            let b = mass_matrix_frame0(&d, &cs);
+            assert!((a - b).abs().max() < 1e-13, "{a} vs {b}");
+        }
     }
 }

@@ -10,7 +10,7 @@ use nalgebra::Matrix6;
 
 use crate::dynamics::crba::{mass_matrix_core, spatial_chain};
 use crate::dynamics::rnea::{friction_torques, rnea_core, trig};
-use crate::dynamics::{ArmDynamics, DynamicsError, Effects, Wrench, check_finite};
+use crate::dynamics::{ArmDynamics, DynamicsError, Effects, Wrench, all_finite, check_finite};
 use crate::model::{JOINT_COUNT, JointVector};
 
 /// Solves `A x = b` for symmetric positive definite `A` by Cholesky `A = L Lᵀ`, on the
@@ -90,7 +90,7 @@ pub fn forward_dynamics(
         what: "joint-space inertia",
         detail: "not positive definite (a chain with massless links?)".into(),
     })?;
-    if acc.iter().all(|x| x.is_finite()) {
+    if all_finite(acc.as_slice()) {
         Ok(acc)
     } else {
         Err(DynamicsError::NonFiniteResult {

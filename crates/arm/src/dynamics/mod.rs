@@ -144,9 +144,24 @@ pub enum DynamicsError {
     },
 }
 
+/// True when every number is finite. `x·0` is ±0 for finite `x` and NaN otherwise, so
+/// one sum of products answers for all of them without a branch per entry (the checks
+/// run on every call of the real-time algorithms).
+#[inline(always)]
+pub(crate) fn all_finite(xs: &[f64]) -> bool {
+    let mut probe = 0.0;
+    for x in xs {
+        probe += x * 0.0;
+    }
+    probe == 0.0
+}
+
 /// Checks that every entry of a joint vector is finite; `what` names it in the error.
 #[inline]
 pub fn check_finite(what: &'static str, v: &JointVector) -> Result<(), DynamicsError> {
+    if all_finite(v.as_slice()) {
+        return Ok(());
+    }
     for (i, x) in v.iter().enumerate() {
         if !x.is_finite() {
             return Err(DynamicsError::NonFiniteInput {

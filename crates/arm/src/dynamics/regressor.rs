@@ -17,7 +17,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use crate::dynamics::inertia::skew;
 use crate::dynamics::rnea::{local_rotation, sign, trig};
-use crate::dynamics::{ArmDynamics, DynamicsError, Effects, check_finite};
+use crate::dynamics::{ArmDynamics, DynamicsError, Effects, all_finite, check_finite};
 use crate::model::{JOINT_COUNT, JointVector};
 
 /// Standard parameters per link.
@@ -162,7 +162,7 @@ pub fn regressor(
         y[(jn, drive_column(jn, 1))] = v[jn];
         y[(jn, drive_column(jn, 2))] = sign(v[jn]);
     }
-    if y.iter().all(|x| x.is_finite()) {
+    if all_finite(y.as_slice()) {
         Ok(y)
     } else {
         Err(DynamicsError::NonFiniteResult { what: "regressor" })

@@ -17,7 +17,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::dynamics::{ArmDynamics, DynamicsError, Effects, JointGeometry, Wrench, check_finite};
+use crate::dynamics::{ArmDynamics, DynamicsError, Effects, JointGeometry, Wrench, all_finite, check_finite};
 use crate::model::{JOINT_COUNT, JointVector};
 
 /// `(cos θᵢ, sin θᵢ)` of the kinematic angles `θ = q + δ` (sin/cos are periodic, so no
@@ -135,7 +135,7 @@ pub fn friction_torques(d: &ArmDynamics, v: &JointVector) -> JointVector {
 
 #[inline(always)]
 fn finite_result(what: &'static str, tau: JointVector) -> Result<JointVector, DynamicsError> {
-    if tau.iter().all(|t| t.is_finite()) {
+    if all_finite(tau.as_slice()) {
         Ok(tau)
     } else {
         Err(DynamicsError::NonFiniteResult { what })
