@@ -58,6 +58,15 @@ impl SplitMix64 {
     }
 }
 
+/// `x` rounded to `digits` significant decimal digits.
+fn round_significant(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}
+
 /// Harmonics per joint of an excitation trajectory.
 pub const HARMONICS: usize = 5;
 
@@ -208,7 +217,7 @@ impl BaseParameters {
         for (r, &c) in independent.iter().enumerate() {
             p[(r, c)] = 1.0;
             for (kc, &dc) in dependent.iter().enumerate() {
-                let x = k[(r, kc)];
+                let x = round_significant(k[(r, kc)], 10);
                 if x.abs() > 1e-10 {
                     p[(r, dc)] = x;
                 }
@@ -230,29 +239,34 @@ impl BaseParameters {
         &self.combination * DVector::from_column_slice(theta.as_slice())
     }
 
-    /// A name per base parameter: θ's name of its kept column, with the dependent
-    /// parameters it absorbs, e.g. `Izz2 +0.0929·m3 +…`.
+    /// A short name per base parameter: θ's name of its kept column, with `*` when it
+    /// absorbs other parameters (see [`BaseParameters::combination_text`]), e.g. `Izz2*`.
+    /// Names contain no spaces, so tables of them stay space-separated.
     pub fn names(&self) -> Vec<String> {
         let theta_names = parameter_names();
         (0..self.count())
             .map(|r| {
-                let mut s = theta_names[self.independent[r]].0.clone();
-                let mut extra = 0;
-                for c in 0..PARAMETER_COUNT {
-                    let k = self.combination[(r, c)];
-                    if c != self.independent[r] && k != 0.0 {
-                        extra += 1;
-                        if extra <= 2 {
-                            s.push_str(&format!(" {:+.4}·{}", k, theta_names[c].0));
-                        }
-                    }
-                }
-                if extra > 2 {
-                    s.push_str(&format!(" (+{} more)", extra - 2));
-                }
-                s
+                let c0 = self.independent[r];
+                let combined = (0..PARAMETER_COUNT).any(|c| c != c0 && self.combination[(r, c)] != 0.0);
+                format!("{}{}", theta_names[c0].0, if combined { "*" } else { "" })
             })
             .collect()
+    }
+
+    /// Base parameter `r` written out, e.g. `Izz2 + 0.0929·m3 + 0.0929·m4`, with the
+    /// factors in shortest round-trip form.
+    pub fn combination_text(&self, r: usize) -> String {
+        let theta_names = parameter_names();
+        let c0 = self.independent[r];
+        let mut s = theta_names[c0].0.clone();
+        for c in 0..PARAMETER_COUNT {
+            let k = self.combination[(r, c)];
+            if c != c0 && k != 0.0 {
+                let sign = if k < 0.0 { '-' } else { '+' };
+                s.push_str(&format!(" {sign} {}·{}", k.abs(), theta_names[c].0));
+            }
+        }
+        s
     }
 
     /// The base regressor `Y_S` (6 × count) of a full regressor.
