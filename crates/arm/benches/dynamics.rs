@@ -9,8 +9,8 @@ use std::hint::black_box;
 
 use arm::dynamics::identification::SplitMix64;
 use arm::dynamics::{
-    ArmDynamics, Effects, ForceEstimator, coriolis_matrix, forward_dynamics, gravity_torques, inverse_dynamics,
-    mass_matrix, regressor, rnea,
+    ArmDynamics, Effects, ForceEstimator, coriolis_matrix, forward_dynamics, gravity_torques,
+    inverse_dynamics, mass_matrix, regressor, rnea,
 };
 use arm::model::JointVector;
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -44,7 +44,17 @@ fn bench(c: &mut Criterion) {
         let w = arm::dynamics::Wrench::force(nalgebra::Vector3::new(5.0, 0.0, -8.66));
         b.iter(|| {
             let (q, v, a) = &xs[next()];
-            black_box(inverse_dynamics(&d, black_box(q), black_box(v), black_box(a), Effects::ALL, Some(&w)).unwrap())
+            black_box(
+                inverse_dynamics(
+                    &d,
+                    black_box(q),
+                    black_box(v),
+                    black_box(a),
+                    Effects::ALL,
+                    Some(&w),
+                )
+                .unwrap(),
+            )
         })
     });
     g.bench_function("six sin_cos (timing floor of every call)", |b| {
@@ -63,7 +73,17 @@ fn bench(c: &mut Criterion) {
     g.bench_function("forward dynamics (crba + rnea + cholesky)", |b| {
         b.iter(|| {
             let (q, v, a) = &xs[next()];
-            black_box(forward_dynamics(&d, black_box(q), black_box(v), black_box(a), Effects::ALL, None).unwrap())
+            black_box(
+                forward_dynamics(
+                    &d,
+                    black_box(q),
+                    black_box(v),
+                    black_box(a),
+                    Effects::ALL,
+                    None,
+                )
+                .unwrap(),
+            )
         })
     });
     g.bench_function("gravity", |b| {
@@ -81,7 +101,9 @@ fn bench(c: &mut Criterion) {
     g.bench_function("regressor (6x78)", |b| {
         b.iter(|| {
             let (q, v, a) = &xs[next()];
-            black_box(regressor(&d, black_box(q), black_box(v), black_box(a), Effects::ALL).unwrap())
+            black_box(
+                regressor(&d, black_box(q), black_box(v), black_box(a), Effects::ALL).unwrap(),
+            )
         })
     });
     g.bench_function("force estimator step", |b| {
@@ -89,7 +111,10 @@ fn bench(c: &mut Criterion) {
         let q0 = JointVector::from([0.1, 0.2, -1.2, 0.3, -0.8, 0.2]);
         b.iter(|| {
             let (_, v, _) = &xs[next()];
-            black_box(est.update(&d, black_box(&(q0 + v * 1e-3)), black_box(v)).unwrap())
+            black_box(
+                est.update(&d, black_box(&(q0 + v * 1e-3)), black_box(v))
+                    .unwrap(),
+            )
         })
     });
     g.finish();

@@ -20,7 +20,11 @@ fn main() {
     let d = ArmDynamics::crs_a465();
     let mut rng = SplitMix64::new(42);
     let xs: Vec<[JointVector; 3]> = (0..256)
-        .map(|_| std::array::from_fn(|k| JointVector::from_fn(|_, _| rng.range(-1.0, 1.0) * [3.0, 2.0, 5.0][k])))
+        .map(|_| {
+            std::array::from_fn(|k| {
+                JointVector::from_fn(|_, _| rng.range(-1.0, 1.0) * [3.0, 2.0, 5.0][k])
+            })
+        })
         .collect();
     let mut sink = 0.0;
     for i in 0..n {
@@ -28,7 +32,15 @@ fn main() {
         sink += match alg {
             "rnea" => rnea(&d, black_box(q), black_box(v), black_box(a)).unwrap()[0],
             "crba" => mass_matrix(&d, black_box(q)).unwrap()[(1, 2)],
-            "forward" => forward_dynamics(&d, black_box(q), black_box(v), black_box(a), Effects::ALL, None).unwrap()[0],
+            "forward" => forward_dynamics(
+                &d,
+                black_box(q),
+                black_box(v),
+                black_box(a),
+                Effects::ALL,
+                None,
+            )
+            .unwrap()[0],
             "gravity" => gravity_torques(&d, black_box(q)).unwrap()[1],
             other => {
                 eprintln!("unknown algorithm {other}: use rnea, crba, forward or gravity");

@@ -27,7 +27,13 @@ use crate::pose::yaw_pitch_roll;
 fn sanitize(name: &str) -> String {
     let s: String = name
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     if s.is_empty() { "unnamed".into() } else { s }
 }
@@ -107,7 +113,13 @@ pub fn to_urdf(arm: &SerialArm, model: &DynamicModel) -> Result<String, Dynamics
     );
     let _ = writeln!(out, "<robot name=\"{}\">", sanitize(arm.name()));
     link(&mut out, "world", None);
-    fixed_joint(&mut out, "base_mount", "world", "base_link", &Frame::from_pose(arm.base()));
+    fixed_joint(
+        &mut out,
+        "base_mount",
+        "world",
+        "base_link",
+        &Frame::from_pose(arm.base()),
+    );
     link(&mut out, "base_link", None);
     let shoulder = Frame::from_pose(arm.shoulder());
     let t = arm.transmission();
@@ -121,13 +133,17 @@ pub fn to_urdf(arm: &SerialArm, model: &DynamicModel) -> Result<String, Dynamics
             joint_origin(arm, i)
         };
         let mut name = sanitize(&arm.joint_names()[i]);
-        if !used.insert(name.clone()) || ["base_mount", "flange_mount", "payload_mount", "tool_mount"].contains(&name.as_str()) {
+        if !used.insert(name.clone())
+            || ["base_mount", "flange_mount", "payload_mount", "tool_mount"]
+                .contains(&name.as_str())
+        {
             name = format!("joint{}", i + 1);
             used.insert(name.clone());
         }
         let lim = &arm.limits()[i];
         let drive = &model.joints[i];
-        let effort = drive.torque_per_volt_nm_per_v.abs() * t.gear_ratio[i].abs() * drive.voltage_limit_v;
+        let effort =
+            drive.torque_per_volt_nm_per_v.abs() * t.gear_ratio[i].abs() * drive.voltage_limit_v;
         let _ = writeln!(
             out,
             "  <joint name=\"{name}\" type=\"revolute\">\n    <parent link=\"{parent}\"/>\n    <child link=\"{child}\"/>\n    {}\n    \
@@ -144,11 +160,29 @@ pub fn to_urdf(arm: &SerialArm, model: &DynamicModel) -> Result<String, Dynamics
         link(&mut out, &child, Some(&model.links[i]));
         parent = child;
     }
-    fixed_joint(&mut out, "flange_mount", "link6", "flange", &Frame::from_pose(arm.flange()));
+    fixed_joint(
+        &mut out,
+        "flange_mount",
+        "link6",
+        "flange",
+        &Frame::from_pose(arm.flange()),
+    );
     link(&mut out, "flange", None);
-    fixed_joint(&mut out, "payload_mount", "flange", "payload", &Frame::identity());
+    fixed_joint(
+        &mut out,
+        "payload_mount",
+        "flange",
+        "payload",
+        &Frame::identity(),
+    );
     link(&mut out, "payload", Some(&model.payload));
-    fixed_joint(&mut out, "tool_mount", "flange", "tool", &Frame::from_pose(arm.tool()));
+    fixed_joint(
+        &mut out,
+        "tool_mount",
+        "flange",
+        "tool",
+        &Frame::from_pose(arm.tool()),
+    );
     link(&mut out, "tool", None);
     let _ = writeln!(out, "</robot>");
     Ok(out)

@@ -2,9 +2,9 @@
 
 use arm::dynamics::identification::{BaseParameters, SimulatedIdentification, identify_simulated};
 use arm::dynamics::{
-    ArmDynamics, DynamicModel, DynamicsError, Effects, ForceEstimator, Wrench, coriolis_matrix, forward_dynamics,
-    gravity_torques, inverse_dynamics, kinetic_energy, mass_matrix, mass_matrix_derivatives, parameter_vector,
-    potential_energy, regressor, rnea,
+    ArmDynamics, DynamicModel, DynamicsError, Effects, ForceEstimator, Wrench, coriolis_matrix,
+    forward_dynamics, gravity_torques, inverse_dynamics, kinetic_energy, mass_matrix,
+    mass_matrix_derivatives, parameter_vector, potential_energy, regressor, rnea,
 };
 use arm::kinematics::{chain_frames, jacobian};
 use arm::model::{JointVector, SerialArm};
@@ -35,7 +35,9 @@ fn states(n: usize, seed: u64) -> Vec<(JointVector, JointVector, JointVector)> {
     let arm = SerialArm::crs_a465();
     (0..n)
         .map(|_| {
-            let q = JointVector::from_fn(|j, _| rng.range(arm.limits()[j].min_rad, arm.limits()[j].max_rad));
+            let q = JointVector::from_fn(|j, _| {
+                rng.range(arm.limits()[j].min_rad, arm.limits()[j].max_rad)
+            });
             let v = JointVector::from_fn(|_, _| rng.range(-2.0, 2.0));
             let a = JointVector::from_fn(|_, _| rng.range(-5.0, 5.0));
             (q, v, a)
@@ -149,7 +151,11 @@ fn mass_matrix_derivatives_match_finite_differences() {
             qp[l] += h;
             qm[l] -= h;
             let fd = (mass_matrix(&d, &qp).unwrap() - mass_matrix(&d, &qm).unwrap()) / (2.0 * h);
-            assert!(max_abs(&(fd - dm[l])) < 1e-7, "joint {l}: {}", max_abs(&(fd - dm[l])));
+            assert!(
+                max_abs(&(fd - dm[l])) < 1e-7,
+                "joint {l}: {}",
+                max_abs(&(fd - dm[l]))
+            );
         }
     }
 }
@@ -161,11 +167,17 @@ fn mdot_minus_two_c_is_skew_symmetric() {
     let d = tilted();
     let h = 1e-6;
     for (q, v, _) in states(30, 5) {
-        let mdot = (mass_matrix(&d, &(q + v * h)).unwrap() - mass_matrix(&d, &(q - v * h)).unwrap()) / (2.0 * h);
+        let mdot = (mass_matrix(&d, &(q + v * h)).unwrap()
+            - mass_matrix(&d, &(q - v * h)).unwrap())
+            / (2.0 * h);
         let c = coriolis_matrix(&d, &q, &v).unwrap();
         let n = mdot - c * 2.0;
         let scale = 1.0 + max_abs(&mdot);
-        assert!(max_abs(&(n + n.transpose())) < 1e-7 * scale, "{}", max_abs(&(n + n.transpose())));
+        assert!(
+            max_abs(&(n + n.transpose())) < 1e-7 * scale,
+            "{}",
+            max_abs(&(n + n.transpose()))
+        );
     }
 }
 
@@ -202,7 +214,8 @@ fn gravity_is_the_gradient_of_potential_energy() {
                 let mut qm = q;
                 qp[l] += h;
                 qm[l] -= h;
-                let fd = (potential_energy(&d, &qp).unwrap() - potential_energy(&d, &qm).unwrap()) / (2.0 * h);
+                let fd = (potential_energy(&d, &qp).unwrap() - potential_energy(&d, &qm).unwrap())
+                    / (2.0 * h);
                 assert!((fd - g[l]).abs() < 1e-6, "joint {l}: {fd} vs {}", g[l]);
             }
         }
@@ -247,7 +260,10 @@ fn external_wrench_enters_as_minus_jacobian_transpose() {
         j.fixed_view_mut::<3, 6>(0, 0).scale_mut(1e-3);
         let f = nalgebra::Vector6::from(w.to_array());
         let expected = without - j.transpose() * f;
-        assert!((with - expected).abs().max() < 1e-10, "{with} vs {expected}");
+        assert!(
+            (with - expected).abs().max() < 1e-10,
+            "{with} vs {expected}"
+        );
     }
 }
 
@@ -277,9 +293,16 @@ const CONSERVATIVE: Effects = Effects {
     friction: false,
 };
 
-fn rk4_step(d: &ArmDynamics, q: &JointVector, v: &JointVector, h: f64) -> (JointVector, JointVector) {
+fn rk4_step(
+    d: &ArmDynamics,
+    q: &JointVector,
+    v: &JointVector,
+    h: f64,
+) -> (JointVector, JointVector) {
     let tau = JointVector::zeros();
-    let f = |q: &JointVector, v: &JointVector| forward_dynamics(d, q, v, &tau, CONSERVATIVE, None).unwrap();
+    let f = |q: &JointVector, v: &JointVector| {
+        forward_dynamics(d, q, v, &tau, CONSERVATIVE, None).unwrap()
+    };
     let a1 = f(q, v);
     let (q2, v2) = (q + v * (h / 2.0), v + a1 * (h / 2.0));
     let a2 = f(&q2, &v2);
@@ -292,7 +315,6 @@ fn rk4_step(d: &ArmDynamics, q: &JointVector, v: &JointVector, h: f64) -> (Joint
         v + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0),
     )
 }
-
 
 #[test]
 fn free_motion_conserves_energy() {
@@ -323,12 +345,21 @@ fn identification_without_noise_recovers_the_base_parameters() {
         ..Default::default()
     };
     let r = identify_simulated(&d, &cfg).unwrap();
-    assert!(r.relative_parameter_error() < 1e-6, "{}", r.relative_parameter_error());
+    assert!(
+        r.relative_parameter_error() < 1e-6,
+        "{}",
+        r.relative_parameter_error()
+    );
     let scale = r.true_values.abs().max();
     for k in 0..r.true_values.len() {
         let t = r.true_values[k];
         let err = (r.weighted[k] - t).abs() / t.abs().max(1e-6 * scale);
-        assert!(err < 1e-6, "{}: true {t}, estimated {}", r.names[k], r.weighted[k]);
+        assert!(
+            err < 1e-6,
+            "{}: true {t}, estimated {}",
+            r.names[k],
+            r.weighted[k]
+        );
     }
     assert!(r.validation_overall_relative_rms < 1e-8);
 }
@@ -339,9 +370,18 @@ fn identification_with_noise_predicts_held_out_torques() {
     // predicts the torques of a different trajectory within 5 % RMS on every joint.
     let d = upright();
     let r = identify_simulated(&d, &SimulatedIdentification::default()).unwrap();
-    assert!(r.validation_overall_relative_rms < 0.05, "{}", r.validation_overall_relative_rms);
+    assert!(
+        r.validation_overall_relative_rms < 0.05,
+        "{}",
+        r.validation_overall_relative_rms
+    );
     for j in 0..6 {
-        assert!(r.validation_relative_rms[j] < 0.05, "joint {}: {}", j + 1, r.validation_relative_rms[j]);
+        assert!(
+            r.validation_relative_rms[j] < 0.05,
+            "joint {}: {}",
+            j + 1,
+            r.validation_relative_rms[j]
+        );
     }
 }
 
@@ -362,7 +402,9 @@ fn base_parameters_reproduce_the_full_regressor() {
         let y = regressor(&d, &q, &v, &a, Effects::ALL).unwrap();
         let full = y * theta;
         let reduced = nalgebra::DVector::from_fn(6, |i, _| {
-            (0..base.count()).map(|k| y[(i, base.independent[k])] * beta[k]).sum::<f64>()
+            (0..base.count())
+                .map(|k| y[(i, base.independent[k])] * beta[k])
+                .sum::<f64>()
         });
         for i in 0..6 {
             assert!((full[i] - reduced[i]).abs() < 1e-9 * (1.0 + full.abs().max()));
@@ -376,7 +418,8 @@ fn force_estimate_converges_at_rest_to_the_applied_wrench() {
     // Protects Eq. 4.45 with the thesis's 5 Hz filtering: the arm moves, stops, and holds
     // against a known wrench on the tool; from quantised encoder angles and noisy motor
     // torques the estimate settles within 0.5 N of the wrench.
-    let arm = SerialArm::crs_a465().with_tool(WorldCoordinates::from_array([120.0, 0.0, 0.0, 0.0, 0.0, 0.0]).to_pose());
+    let arm = SerialArm::crs_a465()
+        .with_tool(WorldCoordinates::from_array([120.0, 0.0, 0.0, 0.0, 0.0, 0.0]).to_pose());
     let d = ArmDynamics::new(&arm, &DynamicModel::crs_a465()).unwrap();
     let on_tool = Wrench {
         force_n: Vector3::new(-5.0, 2.0, 8.66),
@@ -396,8 +439,16 @@ fn force_estimate_converges_at_rest_to_the_applied_wrench() {
         let s = (t / motion_s).min(1.0);
         let (p, pd, pdd) = (
             10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5),
-            if s < 1.0 { (30.0 * s * s - 60.0 * s.powi(3) + 30.0 * s.powi(4)) / motion_s } else { 0.0 },
-            if s < 1.0 { (60.0 * s - 180.0 * s * s + 120.0 * s.powi(3)) / (motion_s * motion_s) } else { 0.0 },
+            if s < 1.0 {
+                (30.0 * s * s - 60.0 * s.powi(3) + 30.0 * s.powi(4)) / motion_s
+            } else {
+                0.0
+            },
+            if s < 1.0 {
+                (60.0 * s - 180.0 * s * s + 120.0 * s.powi(3)) / (motion_s * motion_s)
+            } else {
+                0.0
+            },
         );
         let q = q0 + (q1 - q0) * p;
         let v = (q1 - q0) * pd;
@@ -411,7 +462,12 @@ fn force_estimate_converges_at_rest_to_the_applied_wrench() {
     }
     let e = last.unwrap();
     let err = (e.on_tool.force_n - on_tool.force_n).norm();
-    assert!(err < 0.5, "estimate {} vs {} (error {err} N)", e.on_tool.force_n, on_tool.force_n);
+    assert!(
+        err < 0.5,
+        "estimate {} vs {} (error {err} N)",
+        e.on_tool.force_n,
+        on_tool.force_n
+    );
     assert!((e.tool_on_workpiece.force_n + e.on_tool.force_n).norm() == 0.0);
 }
 
@@ -424,10 +480,18 @@ fn bad_inputs_are_typed_errors_naming_the_joint() {
     let mut bad = ok;
     bad[3] = f64::NAN;
     let e = rnea(&d, &bad, &ok, &ok).unwrap_err();
-    assert!(matches!(e, DynamicsError::NonFiniteInput { joint: 4, .. }), "{e}");
+    assert!(
+        matches!(e, DynamicsError::NonFiniteInput { joint: 4, .. }),
+        "{e}"
+    );
     assert!(e.to_string().contains("joint 4"), "{e}");
     bad[3] = f64::INFINITY;
-    assert!(forward_dynamics(&d, &ok, &bad, &ok, Effects::ALL, None).unwrap_err().to_string().contains("joint speed of joint 4"));
+    assert!(
+        forward_dynamics(&d, &ok, &bad, &ok, Effects::ALL, None)
+            .unwrap_err()
+            .to_string()
+            .contains("joint speed of joint 4")
+    );
     assert!(mass_matrix(&d, &bad).is_err());
     assert!(gravity_torques(&d, &bad).is_err());
     assert!(coriolis_matrix(&d, &ok, &bad).is_err());
@@ -440,12 +504,18 @@ fn bad_inputs_are_typed_errors_naming_the_joint() {
     assert_eq!(e.to_string(), "joint angles: expected 6 numbers, found 2");
     // Finite but absurd inputs overflow into an error, not a NaN.
     let huge = JointVector::repeat(1e200);
-    assert!(matches!(rnea(&d, &ok, &huge, &huge), Err(DynamicsError::NonFiniteResult { .. })));
+    assert!(matches!(
+        rnea(&d, &ok, &huge, &huge),
+        Err(DynamicsError::NonFiniteResult { .. })
+    ));
     // An impossible model is refused with its parameter named.
     let mut m = DynamicModel::crs_a465();
     m.joints[1].coulomb_nm = -1.0;
     let e = ArmDynamics::new(&SerialArm::crs_a465(), &m).unwrap_err();
-    assert_eq!(e.to_string(), "coulomb_nm of joint 2 is -1, allowed a finite number ≥ 0");
+    assert_eq!(
+        e.to_string(),
+        "coulomb_nm of joint 2 is -1, allowed a finite number ≥ 0"
+    );
 }
 
 #[test]

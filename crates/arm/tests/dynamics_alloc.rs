@@ -5,8 +5,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use arm::dynamics::{
-    ArmDynamics, Effects, ForceEstimator, Wrench, coriolis_matrix, forward_dynamics, gravity_torques,
-    inverse_dynamics, mass_matrix, regressor, rnea,
+    ArmDynamics, Effects, ForceEstimator, Wrench, coriolis_matrix, forward_dynamics,
+    gravity_torques, inverse_dynamics, mass_matrix, regressor, rnea,
 };
 use arm::model::JointVector;
 use nalgebra::Vector3;

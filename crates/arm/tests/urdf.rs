@@ -17,7 +17,10 @@ fn origin(p: &urdf_rs::Pose) -> Isometry3<f64> {
 
 /// World poses (m) of every link reached from `world`, joints at `q` in document order
 /// of the revolute joints.
-fn urdf_fk(robot: &urdf_rs::Robot, q: &JointVector) -> std::collections::HashMap<String, Isometry3<f64>> {
+fn urdf_fk(
+    robot: &urdf_rs::Robot,
+    q: &JointVector,
+) -> std::collections::HashMap<String, Isometry3<f64>> {
     let mut poses = std::collections::HashMap::new();
     poses.insert("world".to_string(), Isometry3::identity());
     let revolute: Vec<&str> = robot
@@ -31,7 +34,11 @@ fn urdf_fk(robot: &urdf_rs::Robot, q: &JointVector) -> std::collections::HashMap
         let parent = poses[&j.parent.link];
         let mut t = parent * origin(&j.origin);
         if let Some(k) = revolute.iter().position(|n| *n == j.name) {
-            let axis = nalgebra::Unit::new_normalize(Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]));
+            let axis = nalgebra::Unit::new_normalize(Vector3::new(
+                j.axis.xyz[0],
+                j.axis.xyz[1],
+                j.axis.xyz[2],
+            ));
             t *= UnitQuaternion::from_axis_angle(&axis, q[k]);
         }
         poses.insert(j.child.link.clone(), t);
@@ -50,10 +57,19 @@ fn urdf_round_trip_reproduces_our_kinematics_and_inertials() {
     let model = DynamicModel::crs_a465();
     let text = arm::urdf::to_urdf(&arm, &model).unwrap();
     let robot = urdf_rs::read_from_string(&text).unwrap();
-    assert_eq!(robot.joints.iter().filter(|j| matches!(j.joint_type, urdf_rs::JointType::Revolute)).count(), 6);
+    assert_eq!(
+        robot
+            .joints
+            .iter()
+            .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Revolute))
+            .count(),
+        6
+    );
     let mut rng = arm::dynamics::identification::SplitMix64::new(3);
     for _ in 0..50 {
-        let q = JointVector::from_fn(|j, _| rng.range(arm.limits()[j].min_rad, arm.limits()[j].max_rad));
+        let q = JointVector::from_fn(|j, _| {
+            rng.range(arm.limits()[j].min_rad, arm.limits()[j].max_rad)
+        });
         let poses = urdf_fk(&robot, &q);
         let ours = forward_kinematics(&arm, &q);
         let theirs = poses["tool"];
@@ -68,7 +84,11 @@ fn urdf_round_trip_reproduces_our_kinematics_and_inertials() {
         }
     }
     for i in 0..6 {
-        let link = robot.links.iter().find(|l| l.name == format!("link{}", i + 1)).unwrap();
+        let link = robot
+            .links
+            .iter()
+            .find(|l| l.name == format!("link{}", i + 1))
+            .unwrap();
         let ours = &model.links[i];
         assert_eq!(link.inertial.mass.value, ours.mass_kg);
         for k in 0..3 {
@@ -76,11 +96,29 @@ fn urdf_round_trip_reproduces_our_kinematics_and_inertials() {
         }
         let it = &link.inertial.inertia;
         let i3 = &ours.inertia_kg_m2;
-        assert_eq!([it.ixx, it.iyy, it.izz, it.ixy, it.ixz, it.iyz], [i3[(0, 0)], i3[(1, 1)], i3[(2, 2)], i3[(0, 1)], i3[(0, 2)], i3[(1, 2)]]);
-        let joint = robot.joints.iter().filter(|j| matches!(j.joint_type, urdf_rs::JointType::Revolute)).nth(i).unwrap();
+        assert_eq!(
+            [it.ixx, it.iyy, it.izz, it.ixy, it.ixz, it.iyz],
+            [
+                i3[(0, 0)],
+                i3[(1, 1)],
+                i3[(2, 2)],
+                i3[(0, 1)],
+                i3[(0, 2)],
+                i3[(1, 2)]
+            ]
+        );
+        let joint = robot
+            .joints
+            .iter()
+            .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Revolute))
+            .nth(i)
+            .unwrap();
         assert_eq!(joint.limit.lower, arm.limits()[i].min_rad);
         assert_eq!(joint.limit.upper, arm.limits()[i].max_rad);
-        assert_eq!(joint.dynamics.as_ref().unwrap().friction, model.joints[i].coulomb_nm);
+        assert_eq!(
+            joint.dynamics.as_ref().unwrap().friction,
+            model.joints[i].coulomb_nm
+        );
     }
     let payload = robot.links.iter().find(|l| l.name == "payload").unwrap();
     assert_eq!(payload.inertial.mass.value, model.payload.mass_kg);

@@ -14,16 +14,17 @@
 //! `--batch` reads one input per stdin line (the numbers the positional arguments would
 //! hold) and answers each line with one line: the result, or `error: KIND: message`; the
 //! exit code is 0 when every line was answered. Without `--batch`, an input error goes to
-//! stderr as `error: KIND: message` with exit code 1. `--json` prints one JSON object per
-//! answer instead (`{"tau_nm": [...]}`, `{"mass_matrix": [[...], ...]}`, or
-//! `{"error": {"kind": ..., "message": ...}}`).
+//! stderr as `error: KIND: message` with exit code 2 (as `bowlsand kin`). `--json` prints
+//! one JSON object per answer instead (`{"tau_nm": [...]}`, `{"mass_matrix": [[...], ...]}`,
+//! or `{"error": {"kind": ..., "message": ...}}`). Zero prints as `0`, never `-0`.
 //!
-//! Error kinds: `parse` (not a number), `count` (wrong number of values), `input` (NaN or
-//! infinite), `overflow` (a result not finite), `singular`, `model` (bad parameters),
-//! `file` (unreadable or invalid TOML), `identification`.
+//! Error kinds: `invalid-input` (not a number, wrong count, NaN or infinite), `overflow`
+//! (a result not finite), `singular`, `invalid-model` (impossible parameters),
+//! `identification`. An unreadable or invalid `--robot`/`--dynamics` file is an error of
+//! the command (anyhow, with the file and line).
 //!
-//! Wiring (in `main.rs`): `Dyn(dyn_cmd::DynArgs)` → `dyn_cmd::run_dyn(&args)`, and
-//! `Model(dyn_cmd::ModelArgs)` → `dyn_cmd::run_model(&args)`; both return the exit code.
+//! Wiring (in `main.rs`): `Dyn(dyn_cmd::DynArgs)` → `dyn_cmd::run(args)`, and
+//! `Model(dyn_cmd::ModelArgs)` → `dyn_cmd::run_model(args)`; both return the exit code.
 
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
@@ -32,8 +33,8 @@ use anyhow::Context as _;
 use arm::SerialArm;
 use arm::dynamics::identification::{SimulatedIdentification, identify_simulated};
 use arm::dynamics::{
-    ArmDynamics, DynamicModel, DynamicsError, dynamic_model_from_toml, gravity_torques, joint_vector_from_slice,
-    mass_matrix, rnea,
+    ArmDynamics, DynamicModel, DynamicsError, dynamic_model_from_toml, gravity_torques,
+    joint_vector_from_slice, mass_matrix, rnea,
 };
 use clap::{Args, Subcommand};
 use serde_json::json;
@@ -134,11 +135,12 @@ struct Failure {
 impl From<DynamicsError> for Failure {
     fn from(e: DynamicsError) -> Self {
         let kind = match e {
-            DynamicsError::NonFiniteInput { .. } => "input",
-            DynamicsError::WrongCount { .. } => "count",
+            DynamicsError::NonFiniteInput { .. } | DynamicsError::WrongCount { .. } => {
+                "invalid-input"
+            }
             DynamicsError::NonFiniteResult { .. } => "overflow",
             DynamicsError::Singular { .. } => "singular",
-            DynamicsError::InvalidParameter { .. } => "model",
+            DynamicsError::InvalidParameter { .. } => "invalid-model",
             DynamicsError::Identification { .. } => "identification",
         };
         Failure {
@@ -148,38 +150,29 @@ impl From<DynamicsError> for Failure {
     }
 }
 
-fn load_arm(path: Option<&PathBuf>) -> Result<SerialArm, Failure> {
+fn load_arm(path: Option<&PathBuf>) -> anyhow::Result<SerialArm> {
     let Some(path) = path else {
         return Ok(SerialArm::crs_a465());
     };
-    let text = std::fs::read_to_string(path).map_err(|e| Failure {
-        kind: "file",
-        message: format!("{}: {e}", path.display()),
-    })?;
-    arm::robot_file::arm_from_toml(&text).map_err(|e| Failure {
-        kind: "file",
-        message: format!("{}: {e}", path.display()),
-    })
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    arm::robot_file::arm_from_toml(&text).with_context(|| format!("in {}", path.display()))
 }
 
-fn load_model(path: Option<&PathBuf>) -> Result<DynamicModel, Failure> {
+fn load_model(path: Option<&PathBuf>) -> anyhow::Result<DynamicModel> {
     let Some(path) = path else {
         return Ok(DynamicModel::crs_a465());
     };
-    let text = std::fs::read_to_string(path).map_err(|e| Failure {
-        kind: "file",
-        message: format!("{}: {e}", path.display()),
-    })?;
-    dynamic_model_from_toml(&text).map_err(|e| Failure {
-        kind: "file",
-        message: format!("{}: {e}", path.display()),
-    })
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    dynamic_model_from_toml(&text).with_context(|| format!("in {}", path.display()))
 }
 
-fn load(robot: Option<&PathBuf>, dynamics: Option<&PathBuf>) -> Result<ArmDynamics, Failure> {
+/// The compiled dynamics of the chosen arm and inertial model.
+fn load(robot: Option<&PathBuf>, dynamics: Option<&PathBuf>) -> anyhow::Result<ArmDynamics> {
     let arm = load_arm(robot)?;
     let model = load_model(dynamics)?;
-    Ok(ArmDynamics::new(&arm, &model)?)
+    ArmDynamics::new(&arm, &model).context("the inertial model does not fit the arm")
 }
 
 /// Parses every word as an f64, naming the first that is not a number.
@@ -190,15 +183,27 @@ fn parse_numbers<S: AsRef<str>>(words: &[S]) -> Result<Vec<f64>, Failure> {
         .map(|(i, w)| {
             let w = w.as_ref();
             w.parse::<f64>().map_err(|_| Failure {
-                kind: "parse",
-                message: format!("value {} is {w:?}, not a number", i + 1),
+                kind: "invalid-input",
+                message: format!("value {} is `{w}`, which is not a number", i + 1),
             })
         })
         .collect()
 }
 
+/// −0 as 0, so no output shows a sign on zero.
+fn tidy(x: f64) -> f64 {
+    if x == 0.0 { 0.0 } else { x }
+}
+
 fn numbers_line(xs: &[f64]) -> String {
-    xs.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(" ")
+    xs.iter()
+        .map(|x| format!("{}", tidy(*x)))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn tidy_all(xs: &[f64]) -> Vec<f64> {
+    xs.iter().copied().map(tidy).collect()
 }
 
 /// One answer: plain numbers and their JSON form.
@@ -225,14 +230,16 @@ fn answer(d: &ArmDynamics, command: &DynCommand, words: &[&str]) -> Result<Answe
             let tau = rnea(d, &q, &v, &a)?;
             Ok(Answer {
                 text: numbers_line(tau.as_slice()),
-                json: json!({ "tau_nm": tau.as_slice() }),
+                json: json!({ "tau_nm": tidy_all(tau.as_slice()) }),
             })
         }
         DynCommand::Mass { .. } | DynCommand::Gravity { .. } => {
             let q = joint_vector_from_slice("joint angle", &x)?;
             if matches!(command, DynCommand::Mass { .. }) {
                 let m = mass_matrix(d, &q)?;
-                let rows: Vec<Vec<f64>> = (0..6).map(|i| (0..6).map(|j| m[(i, j)]).collect()).collect();
+                let rows: Vec<Vec<f64>> = (0..6)
+                    .map(|i| (0..6).map(|j| tidy(m[(i, j)])).collect())
+                    .collect();
                 Ok(Answer {
                     text: numbers_line(&rows.concat()),
                     json: json!({ "mass_matrix": rows }),
@@ -241,7 +248,7 @@ fn answer(d: &ArmDynamics, command: &DynCommand, words: &[&str]) -> Result<Answe
                 let g = gravity_torques(d, &q)?;
                 Ok(Answer {
                     text: numbers_line(g.as_slice()),
-                    json: json!({ "tau_nm": g.as_slice() }),
+                    json: json!({ "tau_nm": tidy_all(g.as_slice()) }),
                 })
             }
         }
@@ -271,14 +278,19 @@ fn quiet_broken_pipe(r: anyhow::Result<i32>) -> anyhow::Result<i32> {
 }
 
 /// Runs `bowlsand dyn …` on the process's stdin and stdout; returns the exit code.
-pub fn run_dyn(args: &DynArgs) -> anyhow::Result<i32> {
+pub fn run(args: DynArgs) -> anyhow::Result<i32> {
     let stdin = std::io::stdin();
     let stdout = std::io::stdout();
     let stderr = std::io::stderr();
-    quiet_broken_pipe(run_dyn_with(args, &mut stdin.lock(), &mut stdout.lock(), &mut stderr.lock()))
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let code = run_dyn_with(&args, &mut stdin.lock(), &mut out, &mut stderr.lock());
+    quiet_broken_pipe(code.and_then(|c| {
+        out.flush()?;
+        Ok(c)
+    }))
 }
 
-/// [`run_dyn`] on given streams (for tests and embedding).
+/// [`run`] on given streams (for tests and embedding).
 pub fn run_dyn_with(
     args: &DynArgs,
     input: &mut dyn BufRead,
@@ -286,26 +298,26 @@ pub fn run_dyn_with(
     err: &mut dyn Write,
 ) -> anyhow::Result<i32> {
     let c = &args.common;
-    let d = match load(c.robot.as_ref(), c.dynamics.as_ref()) {
-        Ok(d) => d,
-        Err(f) => {
-            writeln!(err, "{}", failure_text(&f, c.json))?;
-            return Ok(1);
-        }
-    };
+    let d = load(c.robot.as_ref(), c.dynamics.as_ref())?;
     let values = match &args.command {
-        DynCommand::Identify { noise, seed } => return identify(&d, *noise, *seed, c.json, out, err),
-        DynCommand::Rnea { values } | DynCommand::Mass { values } | DynCommand::Gravity { values } => values,
+        DynCommand::Identify { noise, seed } => {
+            return identify(&d, *noise, *seed, c.json, out, err);
+        }
+        DynCommand::Rnea { values }
+        | DynCommand::Mass { values }
+        | DynCommand::Gravity { values } => values,
     };
     if c.batch {
         if !values.is_empty() {
             let f = Failure {
-                kind: "count",
-                message: "with --batch the numbers come from stdin, one input per line; give none on the command line"
-                    .into(),
+                kind: "invalid-input",
+                message: format!(
+                    "--batch reads its inputs from stdin, but {} argument(s) were given",
+                    values.len()
+                ),
             };
-            writeln!(err, "{}", failure_text(&f, c.json))?;
-            return Ok(1);
+            writeln!(err, "{}", failure_text(&f, false))?;
+            return Ok(2);
         }
         let mut line = String::new();
         loop {
@@ -314,7 +326,15 @@ pub fn run_dyn_with(
                 break;
             }
             let words: Vec<&str> = line.split_whitespace().collect();
-            let text = match answer(&d, &args.command, &words) {
+            let result = if words.is_empty() {
+                Err(Failure {
+                    kind: "invalid-input",
+                    message: "empty line".into(),
+                })
+            } else {
+                answer(&d, &args.command, &words)
+            };
+            let text = match result {
                 Ok(a) if c.json => a.json.to_string(),
                 Ok(a) => a.text,
                 Err(f) => failure_text(&f, c.json),
@@ -331,8 +351,11 @@ pub fn run_dyn_with(
             Ok(0)
         }
         Err(f) => {
-            writeln!(err, "{}", failure_text(&f, c.json))?;
-            Ok(1)
+            if c.json {
+                writeln!(out, "{}", failure_text(&f, true))?;
+            }
+            writeln!(err, "{}", failure_text(&f, false))?;
+            Ok(2)
         }
     }
 }
@@ -353,8 +376,12 @@ fn identify(
     let r = match identify_simulated(d, &cfg) {
         Ok(r) => r,
         Err(e) => {
-            writeln!(err, "{}", failure_text(&e.into(), as_json))?;
-            return Ok(1);
+            let f: Failure = e.into();
+            if as_json {
+                writeln!(out, "{}", failure_text(&f, true))?;
+            }
+            writeln!(err, "{}", failure_text(&f, false))?;
+            return Ok(2);
         }
     };
     // Absolute errors: many base parameters are truly zero (symmetric links), where a
@@ -400,15 +427,30 @@ fn identify(
     )?;
     writeln!(out, "parameter true estimated error")?;
     for k in 0..r.names.len() {
-        writeln!(out, "{} {} {} {}", r.names[k], r.true_values[k], r.weighted[k], error(k))?;
+        writeln!(
+            out,
+            "{} {} {} {}",
+            r.names[k],
+            r.true_values[k],
+            r.weighted[k],
+            error(k)
+        )?;
     }
-    writeln!(out, "# relative parameter error |estimated - true| / |true| = {}", r.relative_parameter_error())?;
+    writeln!(
+        out,
+        "# relative parameter error |estimated - true| / |true| = {}",
+        r.relative_parameter_error()
+    )?;
     writeln!(
         out,
         "# held-out trajectory, torque prediction RMS error / RMS torque, joints 1..6: {}",
         numbers_line(r.validation_relative_rms.as_slice())
     )?;
-    writeln!(out, "# held-out trajectory, all joints: {}", r.validation_overall_relative_rms)?;
+    writeln!(
+        out,
+        "# held-out trajectory, all joints: {}",
+        r.validation_overall_relative_rms
+    )?;
     writeln!(out, "# starred parameters absorb others:")?;
     for k in 0..r.names.len() {
         if r.names[k].ends_with('*') {
@@ -419,30 +461,20 @@ fn identify(
 }
 
 /// Runs `bowlsand model …` on the process's stdout; returns the exit code.
-pub fn run_model(args: &ModelArgs) -> anyhow::Result<i32> {
+pub fn run_model(args: ModelArgs) -> anyhow::Result<i32> {
     let stdout = std::io::stdout();
-    let stderr = std::io::stderr();
-    quiet_broken_pipe(run_model_with(args, &mut stdout.lock(), &mut stderr.lock()))
+    quiet_broken_pipe(run_model_with(&args, &mut stdout.lock()))
 }
 
-/// [`run_model`] on given streams.
-pub fn run_model_with(args: &ModelArgs, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Result<i32> {
+/// [`run_model`] on a given stream.
+pub fn run_model_with(args: &ModelArgs, out: &mut dyn Write) -> anyhow::Result<i32> {
     let ModelCommand::Urdf { robot, dynamics } = &args.command;
-    let result = (|| -> Result<String, Failure> {
-        let arm = load_arm(robot.as_ref())?;
-        let model = load_model(dynamics.as_ref())?;
-        Ok(arm::urdf::to_urdf(&arm, &model)?)
-    })();
-    match result {
-        Ok(text) => {
-            out.write_all(text.as_bytes())?;
-            Ok(0)
-        }
-        Err(f) => {
-            writeln!(err, "{}", failure_text(&f, false))?;
-            Ok(1)
-        }
-    }
+    let arm = load_arm(robot.as_ref())?;
+    let model = load_model(dynamics.as_ref())?;
+    let text = arm::urdf::to_urdf(&arm, &model).context("the inertial model is not valid")?;
+    out.write_all(text.as_bytes())?;
+    out.flush()?;
+    Ok(0)
 }
 
 #[cfg(test)]
@@ -463,19 +495,27 @@ mod tests {
     }
 
     fn run(args: &[&str], stdin: &str) -> (i32, String, String) {
-        let cli = Cli::try_parse_from(std::iter::once("bowlsand").chain(args.iter().copied())).unwrap();
+        let cli =
+            Cli::try_parse_from(std::iter::once("bowlsand").chain(args.iter().copied())).unwrap();
         let (mut out, mut err) = (Vec::new(), Vec::new());
         let code = match &cli.top {
             Top::Dyn(a) => run_dyn_with(a, &mut stdin.as_bytes(), &mut out, &mut err).unwrap(),
-            Top::Model(a) => run_model_with(a, &mut out, &mut err).unwrap(),
+            Top::Model(a) => run_model_with(a, &mut out).unwrap(),
         };
-        (code, String::from_utf8(out).unwrap(), String::from_utf8(err).unwrap())
+        (
+            code,
+            String::from_utf8(out).unwrap(),
+            String::from_utf8(err).unwrap(),
+        )
     }
 
     #[test]
     fn gravity_prints_six_round_trip_numbers() {
         // Protects the plain output: six space-separated numbers equal to the library's.
-        let (code, out, _) = run(&["dyn", "gravity", "0.1", "-0.2", "0.3", "0", "0.5", "0"], "");
+        let (code, out, _) = run(
+            &["dyn", "gravity", "0.1", "-0.2", "0.3", "0", "0.5", "0"],
+            "",
+        );
         assert_eq!(code, 0);
         let xs: Vec<f64> = out.split_whitespace().map(|w| w.parse().unwrap()).collect();
         let q = arm::model::JointVector::from([0.1, -0.2, 0.3, 0.0, 0.5, 0.0]);
@@ -486,30 +526,46 @@ mod tests {
     #[test]
     fn batch_answers_every_line_with_result_or_error() {
         // Protects --batch: one output line per input line, errors in place, exit 0.
-        let input = "0 0 0 0 0 0\n1 2 3\n0 0 nan 0 0 0\n0 0 x 0 0 0\n";
+        let input = "0 0 0 0 0 0\n1 2 3\n0 0 nan 0 0 0\n0 0 x 0 0 0\n\n";
         let (code, out, _) = run(&["dyn", "mass", "--batch"], input);
         assert_eq!(code, 0);
         let lines: Vec<&str> = out.lines().collect();
-        assert_eq!(lines.len(), 4);
+        assert_eq!(lines.len(), 5);
         assert_eq!(lines[0].split_whitespace().count(), 36);
-        assert!(lines[1].starts_with("error: count: "), "{}", lines[1]);
-        assert!(lines[2].starts_with("error: input: joint angle of joint 3"), "{}", lines[2]);
-        assert!(lines[3].starts_with("error: parse: value 3"), "{}", lines[3]);
+        assert!(
+            lines[1].starts_with("error: invalid-input: joint angle: expected 6"),
+            "{}",
+            lines[1]
+        );
+        assert!(
+            lines[2].starts_with("error: invalid-input: joint angle of joint 3"),
+            "{}",
+            lines[2]
+        );
+        assert!(
+            lines[3].starts_with("error: invalid-input: value 3"),
+            "{}",
+            lines[3]
+        );
+        assert_eq!(lines[4], "error: invalid-input: empty line");
     }
 
     #[test]
     fn rnea_json_and_errors() {
         // Protects --json output and the single-input error path (stderr, exit 1).
         let mut args = vec!["dyn", "rnea", "--json"];
-        let nums = ["0.3", "-0.7", "0.5", "1.1", "-0.4", "0.9", "0.5", "-0.2", "0.3", "-0.6", "0.8", "-1", "1", "0.5", "-0.5", "0.7", "-0.3", "0.2"];
+        let nums = [
+            "0.3", "-0.7", "0.5", "1.1", "-0.4", "0.9", "0.5", "-0.2", "0.3", "-0.6", "0.8", "-1",
+            "1", "0.5", "-0.5", "0.7", "-0.3", "0.2",
+        ];
         args.extend(nums);
         let (code, out, _) = run(&args, "");
         assert_eq!(code, 0);
         let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
         assert_eq!(v["tau_nm"].as_array().unwrap().len(), 6);
         let (code, _, err) = run(&["dyn", "rnea", "1", "2"], "");
-        assert_eq!(code, 1);
-        assert!(err.starts_with("error: count: "), "{err}");
+        assert_eq!(code, 2);
+        assert!(err.starts_with("error: invalid-input: "), "{err}");
     }
 
     #[test]

@@ -91,7 +91,10 @@ pub(crate) fn spatial_chain(d: &ArmDynamics, cs: &Trig) -> SpatialChain {
         p += r * j.origin_m;
         r *= local_rotation(j, cs[i]);
         let z: Vector3<f64> = r.column(2).into_owned();
-        motion[i] = Motion { w: z, v: p.cross(&z) };
+        motion[i] = Motion {
+            w: z,
+            v: p.cross(&z),
+        };
         composite[i] = d.bodies[i].in_parent(&r, &p);
     }
     for i in (0..JOINT_COUNT - 1).rev() {
@@ -178,7 +181,11 @@ fn rotate(v: [f64; 3], (ct, st): (f64, f64), ca: f64, sa: f64) -> [f64; 3] {
 
 #[inline(always)]
 fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 /// Rigid-body mass matrix on precomputed trig values, no checks.
@@ -210,7 +217,11 @@ pub(crate) fn mass_matrix_core(d: &ArmDynamics, cs: &Trig) -> Matrix6<f64> {
         let own = Local::of(&d.bodies[i]);
         comp[i] = Local {
             m: own.m + m,
-            h: [own.h[0] + h[0] + m * p[0], own.h[1] + h[1] + m * p[1], own.h[2] + h[2] + m * p[2]],
+            h: [
+                own.h[0] + h[0] + m * p[0],
+                own.h[1] + h[1] + m * p[1],
+                own.h[2] + h[2] + m * p[2],
+            ],
             i: Sym {
                 xx: own.i.xx + r2.xx + diag - m * p[0] * p[0] - 2.0 * h[0] * p[0],
                 yy: own.i.yy + r2.yy + diag - m * p[1] * p[1] - 2.0 * h[1] * p[1],
@@ -270,12 +281,17 @@ pub fn mass_matrix(d: &ArmDynamics, q: &JointVector) -> Result<Matrix6<f64>, Dyn
     if all_finite(m.as_slice()) {
         Ok(m)
     } else {
-        Err(DynamicsError::NonFiniteResult { what: "mass matrix" })
+        Err(DynamicsError::NonFiniteResult {
+            what: "mass matrix",
+        })
     }
 }
 
 /// `∂M/∂qₗ` for l = 1..6 (index l−1), kg·m²/rad, in closed form (module docs).
-pub fn mass_matrix_derivatives(d: &ArmDynamics, q: &JointVector) -> Result<[Matrix6<f64>; JOINT_COUNT], DynamicsError> {
+pub fn mass_matrix_derivatives(
+    d: &ArmDynamics,
+    q: &JointVector,
+) -> Result<[Matrix6<f64>; JOINT_COUNT], DynamicsError> {
     check_finite("joint angle", q)?;
     Ok(derivatives_core(&spatial_chain(d, &trig(d, q))))
 }
@@ -291,7 +307,8 @@ fn derivatives_core(c: &SpatialChain) -> [Matrix6<f64>; JOINT_COUNT] {
                 let x = if l <= j {
                     s[i].cross(&s[l]).dot(&fj)
                 } else {
-                    s[i].cross(&s[l]).dot(&momentum(&ic[l], &s[j])) + s[j].cross(&s[l]).dot(&momentum(&ic[l], &s[i]))
+                    s[i].cross(&s[l]).dot(&momentum(&ic[l], &s[j]))
+                        + s[j].cross(&s[l]).dot(&momentum(&ic[l], &s[i]))
                 };
                 dm[l][(i, j)] = x;
                 dm[l][(j, i)] = x;
@@ -304,7 +321,11 @@ fn derivatives_core(c: &SpatialChain) -> [Matrix6<f64>; JOINT_COUNT] {
 /// The Coriolis and centrifugal matrix `C(q, q̇)` in Christoffel form (thesis Eq. 4.41),
 /// N·m·s/rad: `C q̇` is the velocity part of the inverse dynamics and `Ṁ − 2C` is
 /// skew-symmetric. Rotor inertia is constant and adds nothing here.
-pub fn coriolis_matrix(d: &ArmDynamics, q: &JointVector, v: &JointVector) -> Result<Matrix6<f64>, DynamicsError> {
+pub fn coriolis_matrix(
+    d: &ArmDynamics,
+    q: &JointVector,
+    v: &JointVector,
+) -> Result<Matrix6<f64>, DynamicsError> {
     check_finite("joint angle", q)?;
     check_finite("joint speed", v)?;
     let dm = derivatives_core(&spatial_chain(d, &trig(d, q)));
@@ -321,7 +342,9 @@ pub fn coriolis_matrix(d: &ArmDynamics, q: &JointVector, v: &JointVector) -> Res
     if all_finite(c.as_slice()) {
         Ok(c)
     } else {
-        Err(DynamicsError::NonFiniteResult { what: "Coriolis matrix" })
+        Err(DynamicsError::NonFiniteResult {
+            what: "Coriolis matrix",
+        })
     }
 }
 

@@ -161,12 +161,20 @@ pub fn dynamic_model_from_toml(source: &str) -> Result<DynamicModel, DynamicsFil
                 voltage_limit_v: j.voltage_limit_v.as_ref().map_or(10.0, |v| *v.get_ref()),
             }
         }),
-        payload: file.payload.as_ref().map_or(LinkInertia::zero(), FileBody::to_inertia),
-        gravity_m_s2: file.gravity_m_s2.as_ref().map_or(STANDARD_GRAVITY, |g| *g.get_ref()),
+        payload: file
+            .payload
+            .as_ref()
+            .map_or(LinkInertia::zero(), FileBody::to_inertia),
+        gravity_m_s2: file
+            .gravity_m_s2
+            .as_ref()
+            .map_or(STANDARD_GRAVITY, |g| *g.get_ref()),
     };
     model.validate().map_err(|e| {
         let span = match &e {
-            DynamicsError::InvalidParameter { body, index, what, .. } => match *body {
+            DynamicsError::InvalidParameter {
+                body, index, what, ..
+            } => match *body {
                 "link" => Some(links[index - 1].span_of(what)),
                 "payload" => file.payload.as_ref().map(|p| p.span_of(what)),
                 "joint" => {
@@ -176,7 +184,10 @@ pub fn dynamic_model_from_toml(source: &str) -> Result<DynamicModel, DynamicsFil
                         "viscous_nm_s_per_rad" => j.viscous_nm_s_per_rad.span(),
                         "coulomb_nm" => j.coulomb_nm.span(),
                         "torque_per_volt_nm_per_v" => j.torque_per_volt_nm_per_v.span(),
-                        _ => j.voltage_limit_v.as_ref().map_or(j.coulomb_nm.span(), |v| v.span()),
+                        _ => j
+                            .voltage_limit_v
+                            .as_ref()
+                            .map_or(j.coulomb_nm.span(), |v| v.span()),
                     })
                 }
                 _ => file.gravity_m_s2.as_ref().map(|g| g.span()),
@@ -197,7 +208,10 @@ pub fn dynamic_model_to_toml(model: &DynamicModel) -> String {
     let s = |v| Spanned::new(0..0, v);
     let file = FileModel {
         gravity_m_s2: Some(s(model.gravity_m_s2)),
-        link: Spanned::new(0..0, model.links.iter().map(FileBody::from_inertia).collect()),
+        link: Spanned::new(
+            0..0,
+            model.links.iter().map(FileBody::from_inertia).collect(),
+        ),
         joint: Spanned::new(
             0..0,
             model
@@ -239,13 +253,21 @@ mod tests {
         let text = dynamic_model_to_toml(&m);
         let bad_key = text.replacen("coulomb_nm", "coulomb", 1);
         let e = dynamic_model_from_toml(&bad_key).unwrap_err();
-        let line = bad_key.lines().position(|l| l.starts_with("coulomb =")).unwrap() + 1;
+        let line = bad_key
+            .lines()
+            .position(|l| l.starts_with("coulomb ="))
+            .unwrap()
+            + 1;
         assert_eq!(e.line, line, "{e}");
         assert!(e.message.contains("coulomb"), "{e}");
 
         let neg = text.replacen("mass_kg = 5.2", "mass_kg = -5.2", 1);
         let e = dynamic_model_from_toml(&neg).unwrap_err();
-        let line = neg.lines().position(|l| l.starts_with("mass_kg = -5.2")).unwrap() + 1;
+        let line = neg
+            .lines()
+            .position(|l| l.starts_with("mass_kg = -5.2"))
+            .unwrap()
+            + 1;
         assert_eq!(e.line, line, "{e}");
         assert!(e.message.contains("mass_kg of link 3"), "{e}");
     }

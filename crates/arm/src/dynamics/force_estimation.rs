@@ -126,13 +126,17 @@ impl ForceEstimator {
         let mut model = rnea_core(d, &cs, &s.v, &s.a, true, None) + d.rotor_matrix * s.a;
         for i in 0..model.len() {
             let v = s.v[i];
-            let coulomb = if v.abs() < self.coulomb_deadband_rad_s { 0.0 } else { d.coulomb[i] * sign(v) };
+            let coulomb = if v.abs() < self.coulomb_deadband_rad_s {
+                0.0
+            } else {
+                d.coulomb[i] * sign(v)
+            };
             model[i] += d.viscous[i] * v + coulomb;
         }
         let residual = motor_torque - model;
         let j_mm = jacobian(&d.arm, q);
         let sm = singularity_measure(&j_mm, d.arm.characteristic_length_mm());
-        if !(sm.min_singular_value >= self.min_singular_value) {
+        if sm.min_singular_value.is_nan() || sm.min_singular_value < self.min_singular_value {
             return Err(DynamicsError::Singular {
                 what: "Jacobian",
                 detail: format!(
@@ -145,16 +149,21 @@ impl ForceEstimator {
         let mut j = j_mm;
         j.fixed_view_mut::<3, 6>(0, 0).scale_mut(M_PER_MM);
         let jt: Matrix6<f64> = j.transpose();
-        let f = jt.lu().solve(&residual).ok_or_else(|| DynamicsError::Singular {
-            what: "Jacobian",
-            detail: "Jᵀ has no inverse".into(),
-        })?;
+        let f = jt
+            .lu()
+            .solve(&residual)
+            .ok_or_else(|| DynamicsError::Singular {
+                what: "Jacobian",
+                detail: "Jᵀ has no inverse".into(),
+            })?;
         let tool_on_workpiece = Wrench {
             force_n: Vector3::new(f[0], f[1], f[2]),
             torque_nm: Vector3::new(f[3], f[4], f[5]),
         };
         if !tool_on_workpiece.to_array().iter().all(|x| x.is_finite()) {
-            return Err(DynamicsError::NonFiniteResult { what: "estimated wrench" });
+            return Err(DynamicsError::NonFiniteResult {
+                what: "estimated wrench",
+            });
         }
         Ok(ForceEstimate {
             velocity_rad_s: s.v,

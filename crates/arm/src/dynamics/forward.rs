@@ -15,6 +15,8 @@ use crate::model::{JOINT_COUNT, JointVector};
 
 /// Solves `A x = b` for symmetric positive definite `A` by Cholesky `A = L Lᵀ`, on the
 /// stack. `None` when `A` is not positive definite (a pivot ≤ 0 or not finite).
+// Index loops mirror the textbook recurrences L[i][j] = (A[i][j] − Σₖ L[i][k]L[j][k]) / L[j][j].
+#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 pub(crate) fn cholesky_solve(a: &Matrix6<f64>, b: &JointVector) -> Option<JointVector> {
     const N: usize = JOINT_COUNT;
@@ -25,8 +27,7 @@ pub(crate) fn cholesky_solve(a: &Matrix6<f64>, b: &JointVector) -> Option<JointV
         for k in 0..j {
             s -= l[j][k] * l[j][k];
         }
-        // `!(s > 0)` also catches NaN.
-        if !(s > 0.0) {
+        if s.is_nan() || s <= 0.0 {
             return None;
         }
         let inv = 1.0 / s.sqrt();
@@ -100,7 +101,12 @@ pub fn forward_dynamics(
 }
 
 /// Kinetic energy `½ q̇ᵀ (M(q) [+ M_r]) q̇`, J.
-pub fn kinetic_energy(d: &ArmDynamics, q: &JointVector, v: &JointVector, rotor_inertia: bool) -> Result<f64, DynamicsError> {
+pub fn kinetic_energy(
+    d: &ArmDynamics,
+    q: &JointVector,
+    v: &JointVector,
+    rotor_inertia: bool,
+) -> Result<f64, DynamicsError> {
     check_finite("joint angle", q)?;
     check_finite("joint speed", v)?;
     let mut m = mass_matrix_core(d, &trig(d, q));

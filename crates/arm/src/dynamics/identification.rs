@@ -12,7 +12,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::dynamics::regressor::{PARAMETER_COUNT, ParameterVector, parameter_names, parameter_vector, regressor};
+use crate::dynamics::regressor::{
+    PARAMETER_COUNT, ParameterVector, parameter_names, parameter_vector, regressor,
+};
 use crate::dynamics::{ArmDynamics, DynamicsError, Effects, inverse_dynamics};
 use crate::model::{JOINT_COUNT, JointVector, SerialArm};
 
@@ -112,10 +114,17 @@ impl FourierTrajectory {
     /// about its centre and of its speed limit: coefficients uniform in [−1, 1), then
     /// each joint's scaled so that its largest excursion and speed over a densely sampled
     /// period meet those bounds.
-    pub fn random(arm: &SerialArm, rng: &mut SplitMix64, base_frequency_hz: f64, margin: f64) -> Self {
+    pub fn random(
+        arm: &SerialArm,
+        rng: &mut SplitMix64,
+        base_frequency_hz: f64,
+        margin: f64,
+    ) -> Self {
         let mut t = FourierTrajectory {
             base_frequency_hz,
-            center_rad: JointVector::from_fn(|j, _| 0.5 * (arm.limits()[j].min_rad + arm.limits()[j].max_rad)),
+            center_rad: JointVector::from_fn(|j, _| {
+                0.5 * (arm.limits()[j].min_rad + arm.limits()[j].max_rad)
+            }),
             sine: [[0.0; HARMONICS]; JOINT_COUNT],
             cosine: [[0.0; HARMONICS]; JOINT_COUNT],
         };
@@ -175,13 +184,18 @@ impl BaseParameters {
         let rows = samples * JOINT_COUNT;
         let mut w = DMatrix::<f64>::zeros(rows, PARAMETER_COUNT);
         for s in 0..samples {
-            let q = JointVector::from_fn(|j, _| rng.range(arm.limits()[j].min_rad, arm.limits()[j].max_rad));
+            let q = JointVector::from_fn(|j, _| {
+                rng.range(arm.limits()[j].min_rad, arm.limits()[j].max_rad)
+            });
             let v = JointVector::from_fn(|j, _| rng.range(-1.0, 1.0) * arm.max_speed_rad_s()[j]);
             let a = JointVector::from_fn(|_, _| rng.range(-5.0, 5.0));
             let y = regressor(d, &q, &v, &a, Effects::ALL)?;
-            w.view_mut((s * JOINT_COUNT, 0), (JOINT_COUNT, PARAMETER_COUNT)).copy_from(&y);
+            w.view_mut((s * JOINT_COUNT, 0), (JOINT_COUNT, PARAMETER_COUNT))
+                .copy_from(&y);
         }
-        let max_norm = (0..PARAMETER_COUNT).map(|c| w.column(c).norm()).fold(0.0, f64::max);
+        let max_norm = (0..PARAMETER_COUNT)
+            .map(|c| w.column(c).norm())
+            .fold(0.0, f64::max);
         let mut basis: Vec<DVector<f64>> = Vec::new();
         let mut independent = Vec::new();
         let mut dependent = Vec::new();
@@ -209,10 +223,12 @@ impl BaseParameters {
         let nb = independent.len();
         let ws = w.select_columns(independent.iter());
         let wd = w.select_columns(dependent.iter());
-        let k = ws
-            .svd(true, true)
-            .solve(&wd, 1e-14)
-            .map_err(|e| DynamicsError::Identification { reason: e.to_string() })?;
+        let k =
+            ws.svd(true, true)
+                .solve(&wd, 1e-14)
+                .map_err(|e| DynamicsError::Identification {
+                    reason: e.to_string(),
+                })?;
         let mut p = DMatrix::<f64>::zeros(nb, PARAMETER_COUNT);
         for (r, &c) in independent.iter().enumerate() {
             p[(r, c)] = 1.0;
@@ -247,7 +263,8 @@ impl BaseParameters {
         (0..self.count())
             .map(|r| {
                 let c0 = self.independent[r];
-                let combined = (0..PARAMETER_COUNT).any(|c| c != c0 && self.combination[(r, c)] != 0.0);
+                let combined =
+                    (0..PARAMETER_COUNT).any(|c| c != c0 && self.combination[(r, c)] != 0.0);
                 format!("{}{}", theta_names[c0].0, if combined { "*" } else { "" })
             })
             .collect()
@@ -259,11 +276,11 @@ impl BaseParameters {
         let theta_names = parameter_names();
         let c0 = self.independent[r];
         let mut s = theta_names[c0].0.clone();
-        for c in 0..PARAMETER_COUNT {
+        for (c, (name, _)) in theta_names.iter().enumerate() {
             let k = self.combination[(r, c)];
             if c != c0 && k != 0.0 {
                 let sign = if k < 0.0 { '-' } else { '+' };
-                s.push_str(&format!(" {sign} {}·{}", k.abs(), theta_names[c].0));
+                s.push_str(&format!(" {sign} {}·{}", k.abs(), name));
             }
         }
         s
@@ -271,7 +288,9 @@ impl BaseParameters {
 
     /// The base regressor `Y_S` (6 × count) of a full regressor.
     fn reduce(&self, y: &crate::dynamics::Regressor) -> DMatrix<f64> {
-        DMatrix::from_fn(JOINT_COUNT, self.count(), |i, r| y[(i, self.independent[r])])
+        DMatrix::from_fn(JOINT_COUNT, self.count(), |i, r| {
+            y[(i, self.independent[r])]
+        })
     }
 }
 
@@ -302,7 +321,11 @@ pub struct StackedProblem {
 impl StackedProblem {
     /// Stacks the base regressor of `samples` for the arm geometry of `d` (its inertial
     /// values do not enter).
-    pub fn new(d: &ArmDynamics, base: &BaseParameters, samples: &[Sample]) -> Result<Self, DynamicsError> {
+    pub fn new(
+        d: &ArmDynamics,
+        base: &BaseParameters,
+        samples: &[Sample],
+    ) -> Result<Self, DynamicsError> {
         let n = samples.len();
         let mut y = DMatrix::<f64>::zeros(n * JOINT_COUNT, base.count());
         let mut t = DVector::<f64>::zeros(n * JOINT_COUNT);
@@ -312,7 +335,10 @@ impl StackedProblem {
                 .copy_from(&base.reduce(&full));
             t.rows_mut(k * JOINT_COUNT, JOINT_COUNT).copy_from(&s.tau);
         }
-        Ok(Self { regressor: y, torque: t })
+        Ok(Self {
+            regressor: y,
+            torque: t,
+        })
     }
 
     /// Solves `min ‖W (Y β − τ)‖` with row weights `1/σ_j` per joint (`None`: all 1), by
@@ -330,13 +356,18 @@ impl StackedProblem {
         }
         let svd = y.svd(true, true);
         let (smax, smin) = (svd.singular_values.max(), svd.singular_values.min());
-        if !(smin > 1e-10 * smax) {
+        if smin.is_nan() || smin <= 1e-10 * smax {
             return Err(DynamicsError::Identification {
-                reason: format!("the trajectory does not excite every base parameter (σ_min/σ_max = {:e})", smin / smax),
+                reason: format!(
+                    "the trajectory does not excite every base parameter (σ_min/σ_max = {:e})",
+                    smin / smax
+                ),
             });
         }
         svd.solve(&t, 0.0)
-            .map_err(|e| DynamicsError::Identification { reason: e.to_string() })
+            .map_err(|e| DynamicsError::Identification {
+                reason: e.to_string(),
+            })
     }
 
     /// Per-joint residual standard deviation `σ_j = ‖r_j‖ / √(N − count/6)` of an
@@ -445,18 +476,29 @@ fn measure(
 /// random excitation trajectory is measured (torques from the full model of Eq. 4.31 plus
 /// Gaussian noise), the base parameters are estimated by ordinary then weighted least
 /// squares, and the estimate predicts the torques of a second, different trajectory.
-pub fn identify_simulated(d: &ArmDynamics, cfg: &SimulatedIdentification) -> Result<IdentificationReport, DynamicsError> {
+pub fn identify_simulated(
+    d: &ArmDynamics,
+    cfg: &SimulatedIdentification,
+) -> Result<IdentificationReport, DynamicsError> {
     let ok = |x: f64| x.is_finite() && x > 0.0;
     if !(cfg.noise_nm.is_finite() && cfg.noise_nm >= 0.0) {
         return Err(DynamicsError::Identification {
-            reason: format!("noise must be a finite number ≥ 0 N·m, got {}", cfg.noise_nm),
+            reason: format!(
+                "noise must be a finite number ≥ 0 N·m, got {}",
+                cfg.noise_nm
+            ),
         });
     }
-    if !(ok(cfg.sample_rate_hz) && ok(cfg.base_frequency_hz) && cfg.sample_rate_hz >= 10.0 * cfg.base_frequency_hz)
-        || !(cfg.margin > 0.0 && cfg.margin <= 1.0)
+    if !(ok(cfg.sample_rate_hz)
+        && ok(cfg.base_frequency_hz)
+        && cfg.sample_rate_hz >= 10.0 * cfg.base_frequency_hz
+        && cfg.margin > 0.0
+        && cfg.margin <= 1.0)
     {
         return Err(DynamicsError::Identification {
-            reason: "need a sample rate ≥ 10× the base frequency, both positive, and a margin in (0, 1]".into(),
+            reason:
+                "need a sample rate ≥ 10× the base frequency, both positive, and a margin in (0, 1]"
+                    .into(),
         });
     }
     let base = BaseParameters::compute(d, 40, cfg.seed ^ 0x5EED)?;
@@ -472,8 +514,11 @@ pub fn identify_simulated(d: &ArmDynamics, cfg: &SimulatedIdentification) -> Res
     let predicted = &validation.regressor * &weighted;
     let err = &predicted - &validation.torque;
     let n = validation.torque.len() / JOINT_COUNT;
-    let rms = |v: &DVector<f64>, j: usize| ((0..n).map(|k| v[k * JOINT_COUNT + j].powi(2)).sum::<f64>() / n as f64).sqrt();
-    let validation_relative_rms = JointVector::from_fn(|j, _| rms(&err, j) / rms(&validation.torque, j).max(1e-12));
+    let rms = |v: &DVector<f64>, j: usize| {
+        ((0..n).map(|k| v[k * JOINT_COUNT + j].powi(2)).sum::<f64>() / n as f64).sqrt()
+    };
+    let validation_relative_rms =
+        JointVector::from_fn(|j, _| rms(&err, j) / rms(&validation.torque, j).max(1e-12));
     Ok(IdentificationReport {
         names: base.names(),
         true_values: base.values(&parameter_vector(d)),

@@ -66,7 +66,13 @@ impl LinkInertia {
 
     /// A solid cylinder of radius `radius_mm` and length `length_mm` along `axis`,
     /// centred at `com_mm`: `I_axis = m r²/2`, `I_transverse = m (3r² + h²)/12`.
-    pub fn solid_cylinder(mass_kg: f64, radius_mm: f64, length_mm: f64, axis: Axis, com_mm: Vector3<f64>) -> Self {
+    pub fn solid_cylinder(
+        mass_kg: f64,
+        radius_mm: f64,
+        length_mm: f64,
+        axis: Axis,
+        com_mm: Vector3<f64>,
+    ) -> Self {
         let (r, h) = (radius_mm * M_PER_MM, length_mm * M_PER_MM);
         let along = 0.5 * mass_kg * r * r;
         let across = mass_kg * (3.0 * r * r + h * h) / 12.0;
@@ -91,7 +97,11 @@ impl LinkInertia {
         Self {
             mass_kg,
             com_mm,
-            inertia_kg_m2: Matrix3::from_diagonal(&Vector3::new(k * (b2 + c2), k * (a2 + c2), k * (a2 + b2))),
+            inertia_kg_m2: Matrix3::from_diagonal(&Vector3::new(
+                k * (b2 + c2),
+                k * (a2 + c2),
+                k * (a2 + b2),
+            )),
         }
     }
 
@@ -133,19 +143,25 @@ impl LinkInertia {
     /// Checks that the body is physically possible; `link` (1-based, 7 for the
     /// payload) and `what` name it in the error.
     pub fn validate(&self, body: &'static str, index: usize) -> Result<(), DynamicsError> {
-        let bad = |what: &'static str, value: f64, allowed: &'static str| DynamicsError::InvalidParameter {
-            body,
-            index,
-            what,
-            value,
-            allowed,
+        let bad = |what: &'static str, value: f64, allowed: &'static str| {
+            DynamicsError::InvalidParameter {
+                body,
+                index,
+                what,
+                value,
+                allowed,
+            }
         };
         if !(self.mass_kg.is_finite() && self.mass_kg >= 0.0) {
             return Err(bad("mass_kg", self.mass_kg, "a finite number ≥ 0"));
         }
         for (k, v) in self.com_mm.iter().enumerate() {
             if !v.is_finite() {
-                return Err(bad(["com_mm.x", "com_mm.y", "com_mm.z"][k], *v, "a finite number"));
+                return Err(bad(
+                    ["com_mm.x", "com_mm.y", "com_mm.z"][k],
+                    *v,
+                    "a finite number",
+                ));
             }
         }
         let i = &self.inertia_kg_m2;
@@ -168,7 +184,11 @@ impl LinkInertia {
                 return Err(bad("inertia_kg_m2", e[k], "principal moments ≥ 0"));
             }
             if e[k] > e[(k + 1) % 3] + e[(k + 2) % 3] + tol {
-                return Err(bad("inertia_kg_m2", e[k], "principal moments obeying the triangle inequality"));
+                return Err(bad(
+                    "inertia_kg_m2",
+                    e[k],
+                    "principal moments obeying the triangle inequality",
+                ));
             }
         }
         Ok(())
@@ -272,7 +292,11 @@ mod tests {
     fn body_parameters_about_parent_equal_direct_computation() {
         // Protects `in_parent` against computing the parent-frame parameters of the
         // same body through `transformed` (mm) and `body_parameters`.
-        let body = LinkInertia::solid_box(2.0, Vector3::new(50.0, 80.0, 120.0), Vector3::new(10.0, -20.0, 30.0));
+        let body = LinkInertia::solid_box(
+            2.0,
+            Vector3::new(50.0, 80.0, 120.0),
+            Vector3::new(10.0, -20.0, 30.0),
+        );
         let r = *nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1).matrix();
         let t_mm = Vector3::new(100.0, 50.0, -25.0);
         let direct = body

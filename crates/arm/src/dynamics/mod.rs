@@ -78,7 +78,9 @@ pub use file::{DynamicsFileError, dynamic_model_from_toml, dynamic_model_to_toml
 pub use force_estimation::{ForceEstimate, ForceEstimator};
 pub use forward::{forward_dynamics, kinetic_energy, potential_energy};
 pub use inertia::{Axis, BodyParameters, LinkInertia};
-pub use regressor::{PARAMETER_COUNT, ParameterVector, Regressor, parameter_names, parameter_vector, regressor};
+pub use regressor::{
+    PARAMETER_COUNT, ParameterVector, Regressor, parameter_names, parameter_vector, regressor,
+};
 pub use rnea::{friction_torques, gravity_torques, inverse_dynamics, rnea};
 
 /// Standard gravity, m/s² (the default of [`DynamicModel::gravity_m_s2`]).
@@ -175,7 +177,10 @@ pub fn check_finite(what: &'static str, v: &JointVector) -> Result<(), DynamicsE
 }
 
 /// A joint vector from a slice of exactly six finite numbers.
-pub fn joint_vector_from_slice(what: &'static str, values: &[f64]) -> Result<JointVector, DynamicsError> {
+pub fn joint_vector_from_slice(
+    what: &'static str,
+    values: &[f64],
+) -> Result<JointVector, DynamicsError> {
     if values.len() != JOINT_COUNT {
         return Err(DynamicsError::WrongCount {
             what,
@@ -318,7 +323,11 @@ impl JointDrive {
         }
         let k = self.torque_per_volt_nm_per_v;
         if !(k.is_finite() && k != 0.0) {
-            return Err(bad("torque_per_volt_nm_per_v", k, "a finite non-zero number"));
+            return Err(bad(
+                "torque_per_volt_nm_per_v",
+                k,
+                "a finite non-zero number",
+            ));
         }
         let v = self.voltage_limit_v;
         if !(v.is_finite() && v > 0.0) {
@@ -442,14 +451,20 @@ impl ArmDynamics {
         // G = diag(r)·C: motor shaft angle = r_i Σ_j C_ij q_j.
         let t = arm.transmission();
         let g = Matrix6::from_fn(|i, j| t.gear_ratio[i] * t.coupling[(i, j)]);
-        let rotor = Matrix6::from_diagonal(&JointVector::from_fn(|i, _| model.joints[i].rotor_inertia_kg_m2));
+        let rotor = Matrix6::from_diagonal(&JointVector::from_fn(|i, _| {
+            model.joints[i].rotor_inertia_kg_m2
+        }));
         let rotor_matrix = g.transpose() * rotor * g;
-        let k = Matrix6::from_diagonal(&JointVector::from_fn(|i, _| model.joints[i].torque_per_volt_nm_per_v));
+        let k = Matrix6::from_diagonal(&JointVector::from_fn(|i, _| {
+            model.joints[i].torque_per_volt_nm_per_v
+        }));
         let torque_per_volt = g.transpose() * k;
-        let volt_per_torque = torque_per_volt.try_inverse().ok_or(DynamicsError::Singular {
-            what: "voltage-to-torque map",
-            detail: "gear ratios, coupling and gains give no inverse".into(),
-        })?;
+        let volt_per_torque = torque_per_volt
+            .try_inverse()
+            .ok_or(DynamicsError::Singular {
+                what: "voltage-to-torque map",
+                detail: "gear ratios, coupling and gains give no inverse".into(),
+            })?;
         let prefix = &arm.prefix;
         let gravity_world = Vector3::new(0.0, 0.0, -model.gravity_m_s2);
         let suffix = &arm.suffix;
@@ -473,7 +488,8 @@ impl ArmDynamics {
     /// The CRS A465 (no tool frame) with the assumed inertial preset and its default
     /// payload ([`DynamicModel::crs_a465`]).
     pub fn crs_a465() -> Self {
-        Self::new(&SerialArm::crs_a465(), &DynamicModel::crs_a465()).expect("the A465 preset is valid")
+        Self::new(&SerialArm::crs_a465(), &DynamicModel::crs_a465())
+            .expect("the A465 preset is valid")
     }
 
     /// The arm geometry this model was compiled for.

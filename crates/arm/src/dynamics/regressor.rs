@@ -60,7 +60,8 @@ pub fn parameter_names() -> [(String, &'static str); PARAMETER_COUNT] {
         ("Iyz", "kg·m²"),
         ("Izz", "kg·m²"),
     ];
-    const DRIVE: [(&str, &str); DRIVE_PARAMETERS] = [("Ia", "kg·m²"), ("fv", "N·m·s/rad"), ("fc", "N·m")];
+    const DRIVE: [(&str, &str); DRIVE_PARAMETERS] =
+        [("Ia", "kg·m²"), ("fv", "N·m·s/rad"), ("fc", "N·m")];
     std::array::from_fn(|c| {
         if c < LINK_PARAMETERS * JOINT_COUNT {
             let (n, u) = LINK[c % LINK_PARAMETERS];
@@ -115,10 +116,17 @@ pub fn regressor(
     let cs = trig(d, q);
     let mut y = Regressor::zeros();
     let mut rot = [Matrix3::zeros(); JOINT_COUNT];
-    let mut blocks = [(SMatrix::<f64, 3, 10>::zeros(), SMatrix::<f64, 3, 10>::zeros()); JOINT_COUNT];
+    let mut blocks = [(
+        SMatrix::<f64, 3, 10>::zeros(),
+        SMatrix::<f64, 3, 10>::zeros(),
+    ); JOINT_COUNT];
     let mut w = Vector3::zeros();
     let mut wd = Vector3::zeros();
-    let mut vd = if effects.gravity { -d.gravity_frame0 } else { Vector3::zeros() };
+    let mut vd = if effects.gravity {
+        -d.gravity_frame0
+    } else {
+        Vector3::zeros()
+    };
     for i in 0..JOINT_COUNT {
         let j = &d.joints[i];
         let r = local_rotation(j, cs[i]);

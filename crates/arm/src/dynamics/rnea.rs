@@ -17,7 +17,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::dynamics::{ArmDynamics, DynamicsError, Effects, JointGeometry, Wrench, all_finite, check_finite};
+use crate::dynamics::{
+    ArmDynamics, DynamicsError, Effects, JointGeometry, Wrench, all_finite, check_finite,
+};
 use crate::model::{JOINT_COUNT, JointVector};
 
 /// `(cos θᵢ, sin θᵢ)` of the kinematic angles `θ = q + δ` (sin/cos are periodic, so no
@@ -61,7 +63,11 @@ pub(crate) fn rnea_core(
     let mut moment = [Vector3::zeros(); JOINT_COUNT];
     let mut w = Vector3::zeros();
     let mut wd = Vector3::zeros();
-    let mut vd = if gravity { -d.gravity_frame0 } else { Vector3::zeros() };
+    let mut vd = if gravity {
+        -d.gravity_frame0
+    } else {
+        Vector3::zeros()
+    };
     for i in 0..JOINT_COUNT {
         let j = &d.joints[i];
         let r = local_rotation(j, cs[i]);
@@ -179,7 +185,12 @@ pub fn inverse_dynamics(
 /// Rigid-body inverse dynamics with gravity, `τ = M q̈ + C q̇ + g` (no rotors, no
 /// friction, no external wrench): what `bowlsand dyn rnea` prints. N·m.
 #[inline]
-pub fn rnea(d: &ArmDynamics, q: &JointVector, v: &JointVector, a: &JointVector) -> Result<JointVector, DynamicsError> {
+pub fn rnea(
+    d: &ArmDynamics,
+    q: &JointVector,
+    v: &JointVector,
+    a: &JointVector,
+) -> Result<JointVector, DynamicsError> {
     inverse_dynamics(d, q, v, a, Effects::RIGID_BODY, None)
 }
 
@@ -190,5 +201,8 @@ pub fn gravity_torques(d: &ArmDynamics, q: &JointVector) -> Result<JointVector, 
     check_finite("joint angle", q)?;
     let cs = trig(d, q);
     let zero = JointVector::zeros();
-    finite_result("gravity torque", rnea_core(d, &cs, &zero, &zero, true, None))
+    finite_result(
+        "gravity torque",
+        rnea_core(d, &cs, &zero, &zero, true, None),
+    )
 }
