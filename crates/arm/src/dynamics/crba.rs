@@ -232,13 +232,15 @@ pub(crate) fn mass_matrix_core(d: &ArmDynamics, cs: &Trig) -> Matrix6<f64> {
             },
         };
     }
-    let mut out = Matrix6::zeros();
+    // A plain array: constant-size indexing lets the compiler drop the bounds checks that
+    // nalgebra's `(i, j)` indexing keeps; M is symmetric, so rows and columns agree.
+    let mut out = [[0.0f64; N]; N];
     for j in 0..N {
         let c = &comp[j];
         // Momentum of composite j turning about its own z: (I ẑ; −h × ẑ).
         let mut n = [c.i.xz, c.i.yz, c.i.zz];
         let mut f = [-c.h[1], c.h[0], 0.0];
-        out[(j, j)] = n[2];
+        out[j][j] = n[2];
         for i in (0..j).rev() {
             let jn = &d.joints[i + 1];
             let (ca, sa) = (jn.cos_alpha, jn.sin_alpha);
@@ -247,11 +249,11 @@ pub(crate) fn mass_matrix_core(d: &ArmDynamics, cs: &Trig) -> Matrix6<f64> {
             let p = [jn.origin_m.x, jn.origin_m.y, jn.origin_m.z];
             let pf = cross(&p, &f);
             n = [rn[0] + pf[0], rn[1] + pf[1], rn[2] + pf[2]];
-            out[(i, j)] = n[2];
-            out[(j, i)] = n[2];
+            out[i][j] = n[2];
+            out[j][i] = n[2];
         }
     }
-    out
+    Matrix6::from(out)
 }
 
 /// The same matrix from the frame-0 spatial chain (`Mᵢⱼ = sᵢᵀ Iᶜⱼ sⱼ`); kept as the

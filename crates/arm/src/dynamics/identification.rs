@@ -1,4 +1,4 @@
-//! Dynamic parameter identification (thesis §2.2, refs [13] Kinsheel et al., [14]
+//! Dynamic parameter identification (thesis §2.2, refs \[13\] Kinsheel et al., \[14\]
 //! Radkhah et al.): Fourier-series excitation trajectories, reduction of the regressor to
 //! the base (identifiable) parameters, ordinary and weighted least squares, validation on
 //! another trajectory, and a simulated end-to-end run for `bowlsand dyn identify`.

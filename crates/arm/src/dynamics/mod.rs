@@ -39,8 +39,8 @@
 //!
 //! Free functions over an [`ArmDynamics`] (model compiled to SI once) and stack-only
 //! workspaces: nothing here allocates per call except identification. Inverse dynamics is
-//! recursive Newton–Euler in link frames ([`rnea`]), the mass matrix is composite rigid
-//! body in the base frame ([`crba`]), forward dynamics a Cholesky solve of `M + M_r`
+//! recursive Newton–Euler in link frames ([`mod@rnea`]), the mass matrix is composite rigid
+//! body in link frames ([`mod@crba`]), forward dynamics a Cholesky solve of `M + M_r`
 //! ([`forward`]).
 //!
 //! # The A465 inertial preset (README paragraph)

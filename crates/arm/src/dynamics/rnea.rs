@@ -26,10 +26,12 @@ use crate::model::{JOINT_COUNT, JointVector};
 /// wrapping is needed). Computed once per call and shared by the passes that need it.
 pub(crate) type Trig = [(f64, f64); JOINT_COUNT];
 
+/// The kinematics' libm-free [`sin_cos`](crate::math::sin_cos): six libm pairs were a
+/// fifth of a mass-matrix call.
 #[inline(always)]
 pub(crate) fn trig(d: &ArmDynamics, q: &JointVector) -> Trig {
     std::array::from_fn(|i| {
-        let (s, c) = (q[i] + d.joints[i].offset_rad).sin_cos();
+        let (s, c) = crate::math::sin_cos(q[i] + d.joints[i].offset_rad);
         (c, s)
     })
 }
