@@ -546,3 +546,114 @@ fn gravity_at_the_ready_position_matches_a_hand_calculation() {
     assert!((g[1].abs() - moment).abs() < 1e-9, "{} vs {moment}", g[1]);
     assert!(g[0].abs() < 1e-12);
 }
+
+/// The peers' benchmark arm (`shared/peers/README.md`, `a465_model.py`): standard DH
+/// `Rz(q) Tz(d) Tx(a) Rx(α)` with the inertials of its table, rewritten in Craig's
+/// convention: link i keeps α and a of the previous link and its own d, and Craig frame i
+/// is the peers' link frame shifted by dᵢ along the joint axis (their centres of mass move
+/// by −dᵢ in z).
+fn peer_arm() -> ArmDynamics {
+    use arm::dynamics::{Axis, LinkInertia};
+    use arm::model::{DhLink, JointLimit, a465_description};
+    use std::f64::consts::FRAC_PI_2;
+    let mut desc = a465_description();
+    let link = |alpha_rad, a_mm, d_mm| DhLink {
+        alpha_rad,
+        a_mm,
+        d_mm,
+    };
+    desc.links = [
+        link(0.0, 0.0, 330.2),
+        link(FRAC_PI_2, 0.0, 0.0),
+        link(0.0, 304.8, 0.0),
+        link(-FRAC_PI_2, 0.0, 330.2),
+        link(FRAC_PI_2, 0.0, 0.0),
+        link(-FRAC_PI_2, 0.0, 76.2),
+    ];
+    desc.joint_offsets_rad = JointVector::zeros();
+    desc.limits = [JointLimit::symmetric(6.283); 6];
+    desc.ready_user_rad = JointVector::zeros();
+    desc.shoulder = arm::Pose::identity();
+    desc.flange = arm::Pose::identity();
+    desc.couplings.clear();
+    let arm = SerialArm::new(desc).unwrap();
+    let v = Vector3::new;
+    let mut model = DynamicModel::crs_a465();
+    model.links = [
+        LinkInertia::solid_cylinder(9.0, 80.0, 330.0, Axis::Z, v(0.0, 0.0, 165.0 - 330.2)),
+        LinkInertia::solid_cylinder(7.0, 60.0, 304.8, Axis::X, v(152.4, 0.0, 0.0)),
+        LinkInertia::solid_cylinder(4.5, 50.0, 330.0, Axis::Y, v(0.0, 120.0, 0.0)),
+        LinkInertia::solid_cylinder(2.5, 40.0, 160.0, Axis::Z, v(0.0, 0.0, 250.0 - 330.2)),
+        LinkInertia {
+            mass_kg: 1.5,
+            com_mm: Vector3::zeros(),
+            inertia_kg_m2: nalgebra::Matrix3::identity() * 0.0015,
+        },
+        LinkInertia::solid_cylinder(0.5, 40.0, 30.0, Axis::Z, v(0.0, 0.0, 60.0 - 76.2)),
+    ];
+    model.payload = LinkInertia::zero();
+    model.gravity_m_s2 = 9.81; // Pinocchio's default
+    ArmDynamics::new(&arm, &model).unwrap()
+}
+
+#[test]
+fn peer_model_matches_pinocchio() {
+    // Protects agreement with an independent implementation: Pinocchio 4.1.0 (pip `pin`)
+    // on `shared/peers/models/a465.urdf` at a465_model.py's Q_TEST, V_TEST, A_TEST gave
+    // these numbers (printed with repr; the URDF rounds to 10 significant digits, hence
+    // the tolerance).
+    let d = peer_arm();
+    let q = jv([0.3, -0.7, 0.5, 1.1, -0.4, 0.9]);
+    let v = jv([0.5, -0.2, 0.3, -0.6, 0.8, -1.0]);
+    let a = jv([1.0, 0.5, -0.5, 0.7, -0.3, 0.2]);
+    let pin_rnea = [
+        0.6936890677905636,
+        32.64207508751052,
+        3.6863085555705313,
+        0.028985642123328072,
+        0.13147479589667296,
+        0.0007138723585746107,
+    ];
+    let pin_mass_diag = [
+        0.8580456706772397,
+        1.0311587572906107,
+        0.5106857443483999,
+        0.004148321381722008,
+        0.0035375,
+        0.0004,
+    ];
+    let pin_mass_01_12 = (0.0018180418531265098, 0.24132169081950516);
+    let pin_aba = [
+        -0.37536780279742943,
+        -32.113152323164435,
+        6.506329297906148,
+        145.08367927846058,
+        -71.87778903599181,
+        357.73551284415214,
+    ];
+    let tau = rnea(&d, &q, &v, &a).unwrap();
+    let m = mass_matrix(&d, &q).unwrap();
+    let acc = forward_dynamics(&d, &q, &v, &a, Effects::RIGID_BODY, None).unwrap();
+    for i in 0..6 {
+        assert!(
+            (tau[i] - pin_rnea[i]).abs() < 1e-7 * (1.0 + pin_rnea[i].abs()),
+            "rnea {i}: {} vs {}",
+            tau[i],
+            pin_rnea[i]
+        );
+        assert!(
+            (m[(i, i)] - pin_mass_diag[i]).abs() < 1e-8,
+            "M {i}{i}: {} vs {}",
+            m[(i, i)],
+            pin_mass_diag[i]
+        );
+        assert!(
+            (acc[i] - pin_aba[i]).abs() < 1e-6 * (1.0 + pin_aba[i].abs()),
+            "aba {i}: {} vs {}",
+            acc[i],
+            pin_aba[i]
+        );
+    }
+    assert!((m[(0, 1)] - pin_mass_01_12.0).abs() < 1e-8);
+    assert!((m[(1, 2)] - pin_mass_01_12.1).abs() < 1e-8);
+}
