@@ -571,7 +571,7 @@ fn peer_arm() -> ArmDynamics {
         link(-FRAC_PI_2, 0.0, 76.2),
     ];
     desc.joint_offsets_rad = JointVector::zeros();
-    desc.limits = [JointLimit::symmetric(6.283); 6];
+    desc.limits = [JointLimit::symmetric(std::f64::consts::TAU); 6];
     desc.ready_user_rad = JointVector::zeros();
     desc.shoulder = arm::Pose::identity();
     desc.flange = arm::Pose::identity();
