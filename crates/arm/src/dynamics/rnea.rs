@@ -26,12 +26,13 @@ use crate::model::{JOINT_COUNT, JointVector};
 /// wrapping is needed). Computed once per call and shared by the passes that need it.
 pub(crate) type Trig = [(f64, f64); JOINT_COUNT];
 
-/// The kinematics' libm-free [`sin_cos`](crate::math::sin_cos): six libm pairs were a
-/// fifth of a mass-matrix call.
+/// libm's `sin_cos` (glibc's `sincos`): measured side by side on this project's VM, it
+/// made RNEA and CRBA about 15 % faster than the kinematics' libm-free
+/// [`sin_cos`](crate::math::sin_cos), although it executes slightly more instructions.
 #[inline(always)]
 pub(crate) fn trig(d: &ArmDynamics, q: &JointVector) -> Trig {
     std::array::from_fn(|i| {
-        let (s, c) = crate::math::sin_cos(q[i] + d.joints[i].offset_rad);
+        let (s, c) = (q[i] + d.joints[i].offset_rad).sin_cos();
         (c, s)
     })
 }
@@ -157,7 +158,7 @@ fn finite_result(what: &'static str, tau: JointVector) -> Result<JointVector, Dy
 ///
 /// with the bracketed terms switched by `effects` and `external` the wrench the
 /// environment applies to the tool at the tool point (world frame, N and N·m).
-/// Stack only; about 0.2 µs.
+/// Stack only; about 3 000 instructions per call (Pinocchio's `rnea`: 6 000, peers/README).
 #[inline]
 pub fn inverse_dynamics(
     d: &ArmDynamics,
