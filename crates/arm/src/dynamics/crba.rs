@@ -199,29 +199,46 @@ fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
 #[inline(always)]
 pub(crate) fn mass_matrix_core(d: &ArmDynamics, cs: &Trig) -> Matrix6<f64> {
     const N: usize = JOINT_COUNT;
-    let mut comp = [Local::of(&d.bodies[N - 1]); N];
+    // A plain array: constant-size indexing lets the compiler drop the bounds checks that
+    // nalgebra's `(i, j)` indexing keeps; M is symmetric, so rows and columns agree.
+    let mut out = [[0.0f64; N]; N];
+    // Column j's momentum (moment about the frame origin; force), carried down the chain.
+    let mut n = [[0.0f64; 3]; N];
+    let mut f = [[0.0f64; 3]; N];
+    let mut comp = Local::of(&d.bodies[N - 1]);
+    // Momentum of composite j turning about its own z: (I ẑ; −h × ẑ).
+    n[N - 1] = [comp.i.xz, comp.i.yz, comp.i.zz];
+    f[N - 1] = [-comp.h[1], comp.h[0], 0.0];
+    out[N - 1][N - 1] = comp.i.zz;
+    // Level by level from frame i+1 down to frame i: the composite moves one frame, and so
+    // do the momenta of all columns already started. Those column updates are independent
+    // of each other, which keeps the pipeline full.
     for i in (0..N - 1).rev() {
-        let child = &comp[i + 1];
         let jn = &d.joints[i + 1];
         let (ct, st) = cs[i + 1];
         let (ca, sa) = (jn.cos_alpha, jn.sin_alpha);
-        let r1 = rotate_xy(&child.i, ct, st, ct * ct - st * st, 2.0 * ct * st);
-        let r2 = rotate_yz(&r1, ca, sa, ca * ca - sa * sa, 2.0 * ca * sa);
-        let h = rotate(child.h, (ct, st), ca, sa);
         let p = [jn.origin_m.x, jn.origin_m.y, jn.origin_m.z];
-        let m = child.m;
+        for j in i + 1..N {
+            let fj = rotate(f[j], (ct, st), ca, sa);
+            let rn = rotate(n[j], (ct, st), ca, sa);
+            let pf = cross(&p, &fj);
+            n[j] = [rn[0] + pf[0], rn[1] + pf[1], rn[2] + pf[2]];
+            f[j] = fj;
+            out[i][j] = n[j][2];
+            out[j][i] = n[j][2];
+        }
+        let r1 = rotate_xy(&comp.i, ct, st, ct * ct - st * st, 2.0 * ct * st);
+        let r2 = rotate_yz(&r1, ca, sa, ca * ca - sa * sa, 2.0 * ca * sa);
+        let h = rotate(comp.h, (ct, st), ca, sa);
+        let m = comp.m;
         // I' = R I Rᵀ + m(p·p 1 − p pᵀ) + (2 p·h 1 − h pᵀ − p hᵀ).
         let pp = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
         let ph = p[0] * h[0] + p[1] * h[1] + p[2] * h[2];
         let diag = m * pp + 2.0 * ph;
         let own = Local::of(&d.bodies[i]);
-        comp[i] = Local {
+        comp = Local {
             m: own.m + m,
-            h: [
-                own.h[0] + h[0] + m * p[0],
-                own.h[1] + h[1] + m * p[1],
-                own.h[2] + h[2] + m * p[2],
-            ],
+            h: [own.h[0] + h[0] + m * p[0], own.h[1] + h[1] + m * p[1], own.h[2] + h[2] + m * p[2]],
             i: Sym {
                 xx: own.i.xx + r2.xx + diag - m * p[0] * p[0] - 2.0 * h[0] * p[0],
                 yy: own.i.yy + r2.yy + diag - m * p[1] * p[1] - 2.0 * h[1] * p[1],
@@ -231,27 +248,9 @@ pub(crate) fn mass_matrix_core(d: &ArmDynamics, cs: &Trig) -> Matrix6<f64> {
                 yz: own.i.yz + r2.yz - m * p[1] * p[2] - h[1] * p[2] - p[1] * h[2],
             },
         };
-    }
-    // A plain array: constant-size indexing lets the compiler drop the bounds checks that
-    // nalgebra's `(i, j)` indexing keeps; M is symmetric, so rows and columns agree.
-    let mut out = [[0.0f64; N]; N];
-    for j in 0..N {
-        let c = &comp[j];
-        // Momentum of composite j turning about its own z: (I ẑ; −h × ẑ).
-        let mut n = [c.i.xz, c.i.yz, c.i.zz];
-        let mut f = [-c.h[1], c.h[0], 0.0];
-        out[j][j] = n[2];
-        for i in (0..j).rev() {
-            let jn = &d.joints[i + 1];
-            let (ca, sa) = (jn.cos_alpha, jn.sin_alpha);
-            f = rotate(f, cs[i + 1], ca, sa);
-            let rn = rotate(n, cs[i + 1], ca, sa);
-            let p = [jn.origin_m.x, jn.origin_m.y, jn.origin_m.z];
-            let pf = cross(&p, &f);
-            n = [rn[0] + pf[0], rn[1] + pf[1], rn[2] + pf[2]];
-            out[i][j] = n[2];
-            out[j][i] = n[2];
-        }
+        n[i] = [comp.i.xz, comp.i.yz, comp.i.zz];
+        f[i] = [-comp.h[1], comp.h[0], 0.0];
+        out[i][i] = comp.i.zz;
     }
     Matrix6::from(out)
 }
