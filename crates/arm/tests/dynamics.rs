@@ -657,3 +657,20 @@ fn peer_model_matches_pinocchio() {
     assert!((m[(0, 1)] - pin_mass_01_12.0).abs() < 1e-8);
     assert!((m[(1, 2)] - pin_mass_01_12.1).abs() < 1e-8);
 }
+
+#[test]
+fn shipped_a465_dynamics_file_is_the_preset() {
+    // Protects robots/a465_dynamics.toml: the file users start from reads back as the
+    // preset (and stays in step with it).
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../robots/a465_dynamics.toml"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let model = arm::dynamics::dynamic_model_from_toml(&text).unwrap();
+    assert_eq!(
+        model,
+        DynamicModel::crs_a465(),
+        "regenerate with dynamic_model_to_toml"
+    );
+}

@@ -298,6 +298,13 @@ pub fn run_dyn_with(
     err: &mut dyn Write,
 ) -> anyhow::Result<i32> {
     let c = &args.common;
+    if c.robot.is_some() && c.dynamics.is_none() {
+        // The preset's link frames are the A465's; on another arm they mean little.
+        writeln!(
+            err,
+            "note: no --dynamics file given; using the CRS A465's assumed inertial preset"
+        )?;
+    }
     let d = load(c.robot.as_ref(), c.dynamics.as_ref())?;
     let values = match &args.command {
         DynCommand::Identify { noise, seed } => {

@@ -238,7 +238,11 @@ pub(crate) fn mass_matrix_core(d: &ArmDynamics, cs: &Trig) -> Matrix6<f64> {
         let own = Local::of(&d.bodies[i]);
         comp = Local {
             m: own.m + m,
-            h: [own.h[0] + h[0] + m * p[0], own.h[1] + h[1] + m * p[1], own.h[2] + h[2] + m * p[2]],
+            h: [
+                own.h[0] + h[0] + m * p[0],
+                own.h[1] + h[1] + m * p[1],
+                own.h[2] + h[2] + m * p[2],
+            ],
             i: Sym {
                 xx: own.i.xx + r2.xx + diag - m * p[0] * p[0] - 2.0 * h[0] * p[0],
                 yy: own.i.yy + r2.yy + diag - m * p[1] * p[1] - 2.0 * h[1] * p[1],

@@ -58,6 +58,28 @@
 //! 1.03 kg in all against the arm's 2 kg rating. Every value is an assumption documented
 //! where it is set (`dynamics/preset.rs`); replace them with a TOML file
 //! ([`dynamic_model_from_toml`]) or by identification ([`identification`]).
+//!
+//! # Performance (README paragraph)
+//!
+//! Per call on the A465 preset, no heap allocation (a counting-allocator test proves it),
+//! criterion medians on the project's 2-vCPU VM in a quiet phase (`cargo bench -p arm
+//! --bench dynamics -- --warm-up-time 1 --measurement-time 3`), with instructions per call
+//! from valgrind (`examples/dynamics_count.rs`, the peers' method) beside Pinocchio 4.1's
+//! figures from `shared/peers/README.md`:
+//!
+//! | call | bowlsand | instructions | Pinocchio 4.1 C++ (peers README, another sitting) | instructions |
+//! |---|---|---|---|---|
+//! | inverse dynamics, RNEA | 0.25–0.29 µs | 3 165 | 0.70 µs | 5 973 |
+//! | mass matrix, CRBA | 0.29 µs | 3 051 | 0.33 µs | 5 645 |
+//! | forward dynamics (CRBA + RNEA + Cholesky; Pinocchio: ABA) | 0.60 µs | 6 301 | 1.58 µs | 13 808 |
+//! | gravity vector | 0.26 µs | 3 205 | | |
+//! | Coriolis matrix (Christoffel) | 1.6 µs | | | |
+//! | regressor 6 × 78 | 1.7 µs | | | |
+//! | force-estimator step (incl. Jacobian SVD check) | 3.2 µs | | | |
+//!
+//! Six libm `sin_cos` pairs, which every call needs, take 53 ns of that. Wall-clock figures
+//! on this VM drift by up to 1.8× between minutes (other builds share the two cores);
+//! the instruction counts do not.
 
 pub mod crba;
 pub mod file;
