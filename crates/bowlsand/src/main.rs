@@ -1,5 +1,6 @@
 //! `bowlsand`: the command-line program. Thin: parse, call the libraries, print.
 
+mod dyn_cmd;
 mod io;
 mod kin;
 mod sensor_cmd;
@@ -18,6 +19,10 @@ struct Cli {
 enum Command {
     /// Kinematics of the arm: fk, ik, motor, joints.
     Kin(kin::KinArgs),
+    /// Dynamics of the arm: rnea, mass, gravity, identify.
+    Dyn(dyn_cmd::DynArgs),
+    /// Model export: urdf.
+    Model(dyn_cmd::ModelArgs),
     /// The force sensor: calibration from static weights, tool mass and COM.
     #[command(subcommand)]
     Sensor(sensor_cmd::SensorCommand),
@@ -28,6 +33,8 @@ fn main() -> anyhow::Result<()> {
     let code = match cli.command {
         Command::Kin(args) => kin::run(args)?,
         Command::Sensor(command) => sensor_cmd::run(&command)?,
+        Command::Dyn(args) => dyn_cmd::run(args)?,
+        Command::Model(args) => dyn_cmd::run_model(args)?,
     };
     std::process::exit(code);
 }

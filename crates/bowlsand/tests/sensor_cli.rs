@@ -5,7 +5,10 @@ use std::process::Command;
 #[test]
 fn table_3_2_gives_equation_3_2_on_the_command_line() {
     // Protects the calibration command end to end: Fz = 0.432·Fa + 0.038, r = 0.999.
-    let csv = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/thesis_table_3_2.csv");
+    let csv = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/thesis_table_3_2.csv"
+    );
     let o = Command::new(env!("CARGO_BIN_EXE_bowlsand"))
         .args(["sensor", "calibrate", csv])
         .output()
@@ -24,5 +27,9 @@ fn a_missing_file_is_an_error_not_a_panic() {
         .output()
         .unwrap();
     assert_ne!(o.status.code(), Some(0));
-    assert!(String::from_utf8(o.stderr).unwrap().contains("/nonexistent/weights.csv"));
+    assert!(
+        String::from_utf8(o.stderr)
+            .unwrap()
+            .contains("/nonexistent/weights.csv")
+    );
 }
