@@ -7,19 +7,19 @@
 
 use std::hint::black_box;
 
-use arm::dynamics::identification::SplitMix64;
 use arm::dynamics::{
     ArmDynamics, Effects, ForceEstimator, coriolis_matrix, forward_dynamics, gravity_torques,
     inverse_dynamics, mass_matrix, regressor, rnea,
 };
 use arm::model::JointVector;
+use arm::rng::SplitMix64;
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn inputs() -> Vec<(JointVector, JointVector, JointVector)> {
     let mut rng = SplitMix64::new(42);
     (0..256)
         .map(|_| {
-            let r = |rng: &mut SplitMix64, s: f64| JointVector::from_fn(|_, _| rng.range(-s, s));
+            let r = |rng: &mut SplitMix64, s: f64| JointVector::from_fn(|_, _| rng.uniform(-s, s));
             (r(&mut rng, 3.0), r(&mut rng, 2.0), r(&mut rng, 5.0))
         })
         .collect()

@@ -22,7 +22,7 @@ fn main() {
     let xs: Vec<[JointVector; 3]> = (0..256)
         .map(|_| {
             std::array::from_fn(|k| {
-                JointVector::from_fn(|_, _| rng.range(-1.0, 1.0) * [3.0, 2.0, 5.0][k])
+                JointVector::from_fn(|_, _| rng.uniform(-1.0, 1.0) * [3.0, 2.0, 5.0][k])
             })
         })
         .collect();

@@ -27,6 +27,7 @@ pub mod model;
 pub mod motor;
 pub mod numeric_ik;
 pub mod pose;
+pub mod rng;
 pub mod robot_file;
 pub mod urdf;
 

@@ -36,10 +36,10 @@ fn states(n: usize, seed: u64) -> Vec<(JointVector, JointVector, JointVector)> {
     (0..n)
         .map(|_| {
             let q = JointVector::from_fn(|j, _| {
-                rng.range(arm.limits()[j].min_rad, arm.limits()[j].max_rad)
+                rng.uniform(arm.limits()[j].min_rad, arm.limits()[j].max_rad)
             });
-            let v = JointVector::from_fn(|_, _| rng.range(-2.0, 2.0));
-            let a = JointVector::from_fn(|_, _| rng.range(-5.0, 5.0));
+            let v = JointVector::from_fn(|_, _| rng.uniform(-2.0, 2.0));
+            let a = JointVector::from_fn(|_, _| rng.uniform(-5.0, 5.0));
             (q, v, a)
         })
         .collect()

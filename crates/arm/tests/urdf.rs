@@ -68,7 +68,7 @@ fn urdf_round_trip_reproduces_our_kinematics_and_inertials() {
     let mut rng = arm::dynamics::identification::SplitMix64::new(3);
     for _ in 0..50 {
         let q = JointVector::from_fn(|j, _| {
-            rng.range(arm.limits()[j].min_rad, arm.limits()[j].max_rad)
+            rng.uniform(arm.limits()[j].min_rad, arm.limits()[j].max_rad)
         });
         let poses = urdf_fk(&robot, &q);
         let ours = forward_kinematics(&arm, &q);

@@ -11,7 +11,7 @@
 //! - [`sensor`]: the JR3 force-torque sensor model and its calibration chain;
 //! - [`calibration`]: least-squares gain/offset fits from static weights;
 //! - [`gravity`]: tool gravity compensation and mass/COM estimation;
-//! - [`rng`], [`trig`]: a seeded PRNG and a fast `sin_cos`.
+//! - [`rng`]: the seeded PRNG (re-exported from `arm`, shared by every simulated random choice).
 //!
 //! Units: mm, rad, N, s, kg; stiffness N/mm, pressure N/mm² (= MPa), Winkler moduli
 //! N/mm³. Per-step functions (surface queries, contact evaluation, sensor reads)
@@ -27,10 +27,9 @@ pub mod error;
 pub mod gravity;
 pub mod profile;
 pub mod removal;
-pub mod rng;
+pub use arm::rng;
 pub mod sander;
 pub mod sensor;
-pub mod trig;
 pub mod true_bowl;
 pub mod wood;
 

@@ -18,47 +18,7 @@ use crate::dynamics::regressor::{
 use crate::dynamics::{ArmDynamics, DynamicsError, Effects, inverse_dynamics};
 use crate::model::{JOINT_COUNT, JointVector, SerialArm};
 
-/// A small deterministic random number generator (SplitMix64, Steele et al. 2014):
-/// the same seed gives the same sequence on every platform, which keeps simulated
-/// identification runs and tests reproducible without a dependency.
-#[derive(Clone, Debug)]
-pub struct SplitMix64 {
-    state: u64,
-}
-
-impl SplitMix64 {
-    /// A generator started from `seed`.
-    pub fn new(seed: u64) -> Self {
-        Self { state: seed }
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1) with 53 random bits.
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
-
-    /// Standard normal by the Box–Muller transform.
-    pub fn normal(&mut self) -> f64 {
-        // 1 − u lies in (0, 1], so the logarithm is finite.
-        let u1 = 1.0 - self.uniform();
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-}
+pub use crate::rng::SplitMix64;
 
 /// `x` rounded to `digits` significant decimal digits.
 fn round_significant(x: f64, digits: i32) -> f64 {
@@ -130,8 +90,8 @@ impl FourierTrajectory {
         };
         for j in 0..JOINT_COUNT {
             for l in 0..HARMONICS {
-                t.sine[j][l] = rng.range(-1.0, 1.0);
-                t.cosine[j][l] = rng.range(-1.0, 1.0);
+                t.sine[j][l] = rng.uniform(-1.0, 1.0);
+                t.cosine[j][l] = rng.uniform(-1.0, 1.0);
             }
         }
         let period = 1.0 / base_frequency_hz;
@@ -185,10 +145,10 @@ impl BaseParameters {
         let mut w = DMatrix::<f64>::zeros(rows, PARAMETER_COUNT);
         for s in 0..samples {
             let q = JointVector::from_fn(|j, _| {
-                rng.range(arm.limits()[j].min_rad, arm.limits()[j].max_rad)
+                rng.uniform(arm.limits()[j].min_rad, arm.limits()[j].max_rad)
             });
-            let v = JointVector::from_fn(|j, _| rng.range(-1.0, 1.0) * arm.max_speed_rad_s()[j]);
-            let a = JointVector::from_fn(|_, _| rng.range(-5.0, 5.0));
+            let v = JointVector::from_fn(|j, _| rng.uniform(-1.0, 1.0) * arm.max_speed_rad_s()[j]);
+            let a = JointVector::from_fn(|_, _| rng.uniform(-5.0, 5.0));
             let y = regressor(d, &q, &v, &a, Effects::ALL)?;
             w.view_mut((s * JOINT_COUNT, 0), (JOINT_COUNT, PARAMETER_COUNT))
                 .copy_from(&y);

@@ -1,5 +1,5 @@
 //! A small seeded pseudo-random generator (SplitMix64), so every random choice of the
-//! cell — the true bowl, the sensor noise — is reproducible bit for bit from a seed.
+//! project — the true bowl, the sensor noise, identification runs — is reproducible bit for bit from a seed.
 //!
 //! SplitMix64 (Steele, Lea & Flood 2014) passes BigCrush, has a 2⁶⁴ period and one
 //! 64-bit word of state; that is all a simulator needs, and it keeps the crate free
