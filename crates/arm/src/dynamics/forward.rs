@@ -129,3 +129,40 @@ pub fn potential_energy(d: &ArmDynamics, q: &JointVector) -> Result<f64, Dynamic
     let g_world = nalgebra::Vector3::new(0.0, 0.0, -d.model.gravity_m_s2);
     Ok(-g_world.dot(&first_moment_world))
 }
+
+/// The two halves of the equation of motion at one state, from one shared trig pass:
+/// the joint-space inertia `M(q) [+ M_r]` (kg·m²) and the bias
+/// `b = C(q, q̇) q̇ [+ g(q)] [+ B q̇ + F_c sgn(q̇)] − Jᵀ F_ext` (N·m), so that
+/// `(M [+ M_r]) q̈ + b = τ`. For integrators that must solve with a modified inertia
+/// (e.g. implicit joint compliance, `M + h·Λ`); [`forward_dynamics`] is the plain solve.
+/// Stack only.
+#[inline]
+pub fn inertia_and_bias(
+    d: &ArmDynamics,
+    q: &JointVector,
+    v: &JointVector,
+    effects: Effects,
+    external: Option<&Wrench>,
+) -> Result<(Matrix6<f64>, JointVector), DynamicsError> {
+    check_finite("joint angle", q)?;
+    check_finite("joint speed", v)?;
+    if let Some(w) = external {
+        w.check_finite()?;
+    }
+    let cs = trig(d, q);
+    let mut m = mass_matrix_core(d, &cs);
+    if effects.rotor_inertia {
+        m += d.rotor_matrix;
+    }
+    let mut bias = rnea_core(d, &cs, v, &JointVector::zeros(), effects.gravity, external);
+    if effects.friction {
+        bias += friction_torques(d, v);
+    }
+    if all_finite(m.as_slice()) && all_finite(bias.as_slice()) {
+        Ok((m, bias))
+    } else {
+        Err(DynamicsError::NonFiniteResult {
+            what: "joint-space inertia or bias",
+        })
+    }
+}

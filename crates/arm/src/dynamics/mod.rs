@@ -98,7 +98,7 @@ use crate::model::{Frame, JOINT_COUNT, JointVector, SerialArm};
 pub use crba::{coriolis_matrix, mass_matrix, mass_matrix_derivatives};
 pub use file::{DynamicsFileError, dynamic_model_from_toml, dynamic_model_to_toml};
 pub use force_estimation::{ForceEstimate, ForceEstimator};
-pub use forward::{forward_dynamics, kinetic_energy, potential_energy};
+pub use forward::{forward_dynamics, inertia_and_bias, kinetic_energy, potential_energy};
 pub use inertia::{Axis, BodyParameters, LinkInertia};
 pub use regressor::{
     PARAMETER_COUNT, ParameterVector, Regressor, parameter_names, parameter_vector, regressor,

@@ -1,0 +1,617 @@
+//! [`SimCell`]: the whole simulated sanding cell behind the `hw` traits — arm plant,
+//! tool contact with the true bowl, material removal, vacuum chuck, JR3 — advanced at a
+//! fixed physics step, seeded and bit-for-bit deterministic.
+//!
+//! # One physics step (time `t_n = n·h`)
+//!
+//! 1. Kinematics: tool frame and geometric Jacobian at the link angles `q`
+//!    ([`arm::kinematics::jacobian_and_tool`]); tool twist `J q̇` (mm/s, rad/s).
+//! 2. Contact: the sander (or BTU) against the true bowl at that pose and twist
+//!    ([`cell::sander::SanderContact::evaluate`]); the result is the wrench the wood applies
+//!    to the tool (world frame, N, N·mm about the tool point). It enters the dynamics as
+//!    the external wrench (N·m: moments ÷ 1000), it is deposited into the Preston removal
+//!    map for `h`, and its reaction loads the chuck, which reports the first slip.
+//! 3. Sensor: the JR3 samples the tool's mechanics (sensor-frame acceleration from the
+//!    backward difference of its velocity over the step) and the contact wrench
+//!    ([`crate::sensor`]); the sample is stamped `t_n`.
+//! 4. Drives and links advance to `t_{n+1}` ([`crate::plant::step`]).
+//!
+//! Time is the step count times `h` (no accumulated sums, no wall clock), so equal seeds
+//! and equal command sequences give identical readings.
+//!
+//! # Physics step
+//!
+//! The default step is **h = 0.25 ms (4 kHz)**, 8 steps per 2 ms control period:
+//! - the orbit (8000 rpm, 133 Hz) is sampled 30 times per turn, so the held contact
+//!   force loses `1 − sinc(π f h)` ≈ 0.2 % of the orbital amplitude;
+//! - the pad contact (≈ 45 N/mm) against the arm's link-side inertia oscillates near
+//!   30 Hz, `ω h` ≈ 0.05, far inside the explicit limit 2;
+//! - the gear springs are implicit ([`crate::plant`]); the gears' 65 Hz locked-link modes
+//!   have `ω h` = 0.1, so implicit Euler's numerical damping on them is ≈ 5 % per period;
+//! - the servo (15 Hz) and friction tangents are implicit too.
+//!
+//! The step-halving test (`tests/step_halving.rs`) shows that h/2 changes a sanding run's
+//! force RMSE by well under 2 %.
+
+use arm::dynamics::{ArmDynamics, DynamicModel, Wrench as ArmWrench, gravity_torques};
+use arm::kinematics::jacobian_and_tool;
+use arm::model::{Frame, JOINT_COUNT, JointVector, SerialArm};
+use arm::motor::motor_pulses;
+use cell::btu::BtuContact;
+use cell::chuck::{ChuckMonitor, SlipEvent, VacuumChuck};
+use cell::removal::RemovalMap;
+use cell::rng::SplitMix64;
+use cell::sander::{ContactWrench, SanderContact, ToolState};
+use cell::sensor::{Jr3Spec, SensorInput};
+use cell::{BowlDimensions, BowlSurface, TrueBowl, TrueBowlVariation};
+use hw::{ArmCommand, EncoderReading, ForceCalibration, HwError, RawWrench};
+use nalgebra::{Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
+
+use crate::drive::{DriveModel, GearCompliance, PositionServo, a465_gears};
+use crate::error::{SimError, check_range};
+use crate::plant::{DriveInput, PlantState, StepReport, step};
+use crate::sensor::{SensorModel, SensorState};
+use crate::tool::{ContactTool, ToolConfig};
+
+/// Default physics step, s (module docs).
+pub const DEFAULT_STEP_S: f64 = 2.5e-4;
+
+/// Where the bowl comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BowlSource {
+    /// A true bowl drawn from the cell's seed around nominal dimensions, on the chuck.
+    Generated {
+        /// The nominal dimensions (what the controller knows), mm.
+        nominal: BowlDimensions,
+        /// How far the true bowl may differ.
+        variation: TrueBowlVariation,
+    },
+    /// A given bowl (e.g. [`TrueBowl::perfect`]); its own chuck pose replaces the
+    /// chuck's.
+    Given(TrueBowl),
+}
+
+/// The workpiece on its chuck.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Workpiece {
+    /// The bowl.
+    pub bowl: BowlSource,
+    /// The vacuum chuck; its `pose` places the bowl in the world.
+    pub chuck: VacuumChuck,
+    /// Cell size of the removal map, mm.
+    pub removal_cell_mm: f64,
+}
+
+/// Everything a simulated cell is built from.
+#[derive(Clone, Debug)]
+pub struct SimConfig {
+    /// Seed of every random choice (true bowl, sensor noise).
+    pub seed: u64,
+    /// Physics step h, s ([`DEFAULT_STEP_S`]).
+    pub physics_step_s: f64,
+    /// Arm geometry without tool (its tool transform is replaced by the tool's).
+    pub arm: SerialArm,
+    /// Links and drives; the payload is replaced by the tool's bodies.
+    pub dynamics: DynamicModel,
+    /// Harmonic-drive compliance per joint.
+    pub gears: [GearCompliance; JOINT_COUNT],
+    /// The arm's own position servo.
+    pub servo: PositionServo,
+    /// The tool.
+    pub tool: ToolConfig,
+    /// The bowl on its chuck; `None` is the "no bowl" cell.
+    pub workpiece: Option<Workpiece>,
+    /// The JR3 (ranges, noise, filter).
+    pub sensor: Jr3Spec,
+    /// The JR3's calibration (Table 3.1, Eq. 3.2–3.4).
+    pub calibration: ForceCalibration,
+    /// User joint angles the arm holds at t = 0 (position mode), rad.
+    pub initial_joints: JointVector,
+}
+
+impl SimConfig {
+    /// The thesis's cell: A465 with the assumed preset, sander, the nominal bowl of DESIGN
+    /// §5 drawn as a true bowl on a chuck whose face centre is at `chuck_world` (mm),
+    /// the JR3 of Appendix A, the arm holding its ready position.
+    pub fn thesis(seed: u64, chuck_world: Vector3<f64>) -> Self {
+        let chuck = VacuumChuck {
+            pose: arm::Pose::translation(chuck_world.x, chuck_world.y, chuck_world.z),
+            ..VacuumChuck::default()
+        };
+        let arm = SerialArm::crs_a465();
+        let ready = *arm.ready_position();
+        Self {
+            seed,
+            physics_step_s: DEFAULT_STEP_S,
+            initial_joints: ready,
+            arm,
+            dynamics: DynamicModel::crs_a465(),
+            gears: a465_gears(),
+            servo: PositionServo::default(),
+            tool: ToolConfig::sander(Default::default()),
+            workpiece: Some(Workpiece {
+                bowl: BowlSource::Generated {
+                    nominal: BowlDimensions::default(),
+                    variation: TrueBowlVariation::default(),
+                },
+                chuck,
+                removal_cell_mm: 5.0,
+            }),
+            sensor: Jr3Spec::default(),
+            calibration: ForceCalibration::thesis_jr3(),
+        }
+    }
+}
+
+/// The contact evaluator of the mounted tool.
+#[derive(Clone, Debug)]
+enum Contact {
+    Sander(SanderContact),
+    Btu(BtuContact),
+}
+
+/// The bowl side of the cell: geometry, removal, chuck.
+#[derive(Clone, Debug)]
+struct Bowl {
+    surface: TrueBowl,
+    removal: RemovalMap,
+    chuck: ChuckMonitor,
+    /// The bowl's centre of mass, world, mm (assumed 0.4·depth up the axis).
+    com_world: Point3<f64>,
+}
+
+/// What happened during a run besides the readings.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct SimEvents {
+    /// The first chuck slip and its time, s.
+    pub chuck_slip: Option<(f64, SlipEvent)>,
+    /// Sensor samples with a saturated axis.
+    pub sensor_overloads: u64,
+    /// Physics steps in which at least one amplifier saturated (position mode).
+    pub saturated_steps: u64,
+    /// Physics steps with the tool touching the bowl.
+    pub contact_steps: u64,
+}
+
+/// The last evaluated kinematic and contact quantities (for logs and tests).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepProbe {
+    /// Time of the evaluation, s.
+    pub time_s: f64,
+    /// Tool frame in the world, mm.
+    pub tool: Frame,
+    /// Tool-point velocity, world, mm/s.
+    pub tool_velocity: Vector3<f64>,
+    /// Tool angular velocity, world, rad/s.
+    pub tool_angular_velocity: Vector3<f64>,
+    /// Sensor frame in the world, mm.
+    pub sensor: Frame,
+    /// Contact wrench on the tool (world, N, N·mm about the tool point) and summary.
+    pub contact: ContactWrench,
+    /// The plant's step report.
+    pub step: StepReport,
+}
+
+/// The simulated cell: arm, tool, bowl, chuck and sensor behind [`hw::Robot`],
+/// [`hw::ForceSensor`] and [`hw::Clock`].
+#[derive(Clone, Debug)]
+pub struct SimCell {
+    // Model (constant).
+    h: f64,
+    dynamics: ArmDynamics,
+    drives: DriveModel,
+    sensor_model: SensorModel,
+    sensor_in_tool: Frame,
+    coupling_inverse_t: nalgebra::Matrix6<f64>,
+    // State.
+    plant: PlantState,
+    steps: u64,
+    command: ArmCommand,
+    contact: Option<Contact>,
+    bowl: Option<Bowl>,
+    sensor: SensorState,
+    previous_sensor_velocity: Option<(Vector3<f64>, Vector3<f64>)>,
+    probe: StepProbe,
+    events: SimEvents,
+    fault: Option<&'static str>,
+}
+
+impl SimCell {
+    /// Builds and validates a cell; the arm starts at rest holding
+    /// `config.initial_joints` in position mode, gears deflected under gravity.
+    pub fn new(config: &SimConfig) -> Result<Self, SimError> {
+        let h = check_range(
+            || "physics step (s)".into(),
+            config.physics_step_s,
+            1e-6,
+            1e-3,
+            "a finite number in [1e-6, 1e-3] s",
+        )?;
+        let arm = config.arm.with_tool(config.tool.tool_from_flange);
+        let model = DynamicModel {
+            payload: config.tool.payload(),
+            ..config.dynamics.clone()
+        };
+        let dynamics = ArmDynamics::new(&arm, &model)?;
+        let drives = DriveModel::new(&dynamics, &config.gears, &config.servo)?;
+        let sensor_model = SensorModel::new(
+            config.sensor,
+            config.tool.sensed_tool(),
+            config.calibration.clone(),
+            h,
+        )?;
+        let sensor_in_tool = Frame::from_pose(
+            &(config.tool.tool_from_flange.inverse() * config.tool.sensor_from_flange),
+        );
+        let mut root = SplitMix64::new(config.seed);
+        let bowl_seed = root.next_u64();
+        let sensor_seed = root.next_u64();
+        let contact = match config.tool.contact {
+            ContactTool::Sander(m) => Contact::Sander(SanderContact::new(m)?),
+            ContactTool::Btu(m) => Contact::Btu(BtuContact::new(m)?),
+        };
+        let bowl = match &config.workpiece {
+            None => None,
+            Some(w) => {
+                let surface = match &w.bowl {
+                    BowlSource::Generated { nominal, variation } => {
+                        TrueBowl::generate(*nominal, w.chuck.pose, variation, bowl_seed)?
+                    }
+                    BowlSource::Given(b) => b.clone(),
+                };
+                let chuck = VacuumChuck {
+                    pose: *surface.chuck(),
+                    ..w.chuck
+                };
+                check_range(
+                    || "removal cell size (mm)".into(),
+                    w.removal_cell_mm,
+                    0.1,
+                    100.0,
+                    "a finite number in [0.1, 100] mm",
+                )?;
+                let depth = surface.profile().depth();
+                let com_world = surface.world_from_bowl() * Point3::new(0.0, 0.0, 0.4 * depth);
+                Some(Bowl {
+                    removal: RemovalMap::new(&surface, w.removal_cell_mm)?,
+                    chuck: ChuckMonitor::new(chuck)?,
+                    surface,
+                    com_world,
+                })
+            }
+        };
+        let q_ref = config.initial_joints;
+        arm::dynamics::check_finite("initial joint angle", &q_ref)?;
+        for (i, l) in arm.limits().iter().enumerate() {
+            if !l.contains(q_ref[i]) {
+                return Err(SimError::InvalidParameter {
+                    name: format!("initial angle of joint {} (rad)", i + 1),
+                    value: q_ref[i],
+                    allowed: "within the joint's limits",
+                });
+            }
+        }
+        // At rest: motor at the servo's set-point, link sagging by the gear deflection
+        // that carries gravity (two fixed-point passes: g depends on the link angles).
+        let c = drives.coupling;
+        let ci = drives.coupling_inverse;
+        let psi = c * q_ref;
+        let mut q = q_ref;
+        for _ in 0..3 {
+            let g = gravity_torques(&dynamics, &q)?;
+            let tau_s = ci.transpose() * g;
+            let delta = tau_s.component_div(&drives.stiffness);
+            q = ci * (psi - delta);
+        }
+        let plant = PlantState {
+            q,
+            v: JointVector::zeros(),
+            psi,
+            omega: JointVector::zeros(),
+        };
+        let mut cell = Self {
+            h,
+            coupling_inverse_t: ci.transpose(),
+            dynamics,
+            drives,
+            sensor_model,
+            sensor_in_tool,
+            plant,
+            steps: 0,
+            command: ArmCommand::Position(q_ref),
+            contact: Some(contact),
+            bowl,
+            sensor: SensorState::new(sensor_seed),
+            previous_sensor_velocity: None,
+            probe: StepProbe {
+                time_s: 0.0,
+                tool: Frame::identity(),
+                tool_velocity: Vector3::zeros(),
+                tool_angular_velocity: Vector3::zeros(),
+                sensor: Frame::identity(),
+                contact: ContactWrench::NONE,
+                step: StepReport {
+                    acceleration: JointVector::zeros(),
+                    gear_torque: JointVector::zeros(),
+                    motor_torque: JointVector::zeros(),
+                    saturated: 0,
+                },
+            },
+            events: SimEvents::default(),
+            fault: None,
+        };
+        // A first sample so that the sensor holds a reading before the first step.
+        cell.evaluate_and_sample()?;
+        cell.previous_sensor_velocity = None;
+        Ok(cell)
+    }
+
+    /// The physics step h, s.
+    pub fn physics_step_s(&self) -> f64 {
+        self.h
+    }
+
+    /// Simulated time, s (`steps·h`).
+    pub fn time_s(&self) -> f64 {
+        self.steps as f64 * self.h
+    }
+
+    /// Physics steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The plant's state (link and motor angles and speeds).
+    pub fn plant_state(&self) -> &PlantState {
+        &self.plant
+    }
+
+    /// The compiled arm dynamics (tool included as payload, tool point at the tool frame).
+    pub fn dynamics(&self) -> &ArmDynamics {
+        &self.dynamics
+    }
+
+    /// The arm with the tool transform (what the controller's kinematics should use).
+    pub fn arm(&self) -> &SerialArm {
+        self.dynamics.arm()
+    }
+
+    /// The drives' model.
+    pub fn drives(&self) -> &DriveModel {
+        &self.drives
+    }
+
+    /// The sensor's model.
+    pub fn sensor_model(&self) -> &SensorModel {
+        &self.sensor_model
+    }
+
+    /// The last step's kinematics, contact and drive report.
+    pub fn probe(&self) -> &StepProbe {
+        &self.probe
+    }
+
+    /// Events so far.
+    pub fn events(&self) -> SimEvents {
+        let mut e = self.events;
+        e.sensor_overloads = self.sensor.overloads;
+        e.chuck_slip = self.bowl.as_ref().and_then(|b| b.chuck.first_slip());
+        e
+    }
+
+    /// The true bowl, if any.
+    pub fn bowl(&self) -> Option<&TrueBowl> {
+        self.bowl.as_ref().map(|b| &b.surface)
+    }
+
+    /// The Preston removal map, if there is a bowl.
+    pub fn removal(&self) -> Option<&RemovalMap> {
+        self.bowl.as_ref().map(|b| &b.removal)
+    }
+
+    /// The command currently acting.
+    pub fn command(&self) -> &ArmCommand {
+        &self.command
+    }
+
+    /// Steps 1–3 of the module docs at the current state: kinematics, contact (with
+    /// removal and chuck updates) and a sensor sample. Returns the external wrench.
+    fn evaluate_and_sample(&mut self) -> Result<ArmWrench, SimError> {
+        let t = self.time_s();
+        let arm = self.dynamics.arm();
+        let (jac, tool) = jacobian_and_tool(arm, &self.plant.q);
+        let twist = jac * self.plant.v;
+        let lin = Vector3::new(twist[0], twist[1], twist[2]);
+        let ang = Vector3::new(twist[3], twist[4], twist[5]);
+        let mut contact = ContactWrench::NONE;
+        if let (Some(bowl), Some(c)) = (self.bowl.as_mut(), self.contact.as_mut()) {
+            let state = ToolState {
+                pose: tool.to_pose(),
+                linear_velocity: lin,
+                angular_velocity: ang,
+                time: t,
+            };
+            contact = match c {
+                Contact::Sander(s) => {
+                    let w = *s.evaluate(&bowl.surface, &state);
+                    if w.contact_fraction > 0.0 {
+                        bowl.removal.deposit(s, self.h);
+                    }
+                    w
+                }
+                Contact::Btu(b) => *b.evaluate(&bowl.surface, &state),
+            };
+            if contact.contact_area > 0.0 || contact.normal_force > 0.0 {
+                self.events.contact_steps += 1;
+                let point = Point3::from(tool.translation);
+                let load = bowl
+                    .chuck
+                    .chuck()
+                    .load_from_contact(&contact, &point, &bowl.com_world);
+                bowl.chuck.update(t, &load);
+            }
+        }
+        // Sensor frame, velocity and (backward-difference) acceleration.
+        let sensor = tool.compose(&self.sensor_in_tool);
+        let arm_s = sensor.translation - tool.translation;
+        let v_s = lin + ang.cross(&arm_s);
+        let (acc, ang_acc) = match self.previous_sensor_velocity {
+            Some((v0, w0)) => ((v_s - v0) / self.h, (ang - w0) / self.h),
+            None => (Vector3::zeros(), Vector3::zeros()),
+        };
+        self.previous_sensor_velocity = Some((v_s, ang));
+        let rot = Rotation3::from_matrix_unchecked(sensor.rotation);
+        let input = SensorInput {
+            orientation: UnitQuaternion::from_rotation_matrix(&rot),
+            position: Point3::from(sensor.translation),
+            acceleration: acc,
+            angular_velocity: ang,
+            angular_acceleration: ang_acc,
+            contact_force: contact.force,
+            contact_moment: contact.moment,
+            contact_point: Point3::from(tool.translation),
+        };
+        self.sensor.sample(&self.sensor_model, &input, t);
+        self.probe.time_s = t;
+        self.probe.tool = tool;
+        self.probe.tool_velocity = lin;
+        self.probe.tool_angular_velocity = ang;
+        self.probe.sensor = sensor;
+        self.probe.contact = contact;
+        Ok(ArmWrench {
+            force_n: contact.force,
+            torque_nm: contact.moment * 1e-3,
+        })
+    }
+
+    /// One physics step (module docs). On error nothing is committed to the arm's state
+    /// and the cell records a fault that its `hw` calls then report.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        if let Some(what) = self.fault {
+            return Err(SimError::Diverged { what });
+        }
+        let r = self.step_inner();
+        if r.is_err() {
+            self.fault = Some("physics step failed");
+        }
+        r
+    }
+
+    fn step_inner(&mut self) -> Result<(), SimError> {
+        let external = self.evaluate_and_sample()?;
+        let input = match &self.command {
+            ArmCommand::Voltage(v) => DriveInput::Voltage(JointVector::from_column_slice(v)),
+            ArmCommand::Position(q_ref) => {
+                let c = &self.drives.coupling;
+                let encoder_q = self.drives.coupling_inverse * self.plant.psi;
+                let g = gravity_torques(&self.dynamics, &encoder_q)?;
+                DriveInput::Position {
+                    psi_ref: c * q_ref,
+                    feed_forward: self.coupling_inverse_t * g,
+                }
+            }
+        };
+        let external = (self.contact.is_some() && self.bowl.is_some()).then_some(&external);
+        let report = step(
+            &self.dynamics,
+            &self.drives,
+            &mut self.plant,
+            &input,
+            external,
+            self.h,
+        )?;
+        if report.saturated != 0 {
+            self.events.saturated_steps += 1;
+        }
+        self.probe.step = report;
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// Advances until the simulated time reaches `time_s` (the first step time at or
+    /// after it, within 1 ns).
+    pub fn advance_to(&mut self, time_s: f64) -> Result<(), SimError> {
+        while self.time_s() < time_s - 1e-9 {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// User joint angles the encoders report, rad: the motor angles through `C⁻¹`
+    /// (before rounding to pulses).
+    pub fn encoder_joints(&self) -> JointVector {
+        self.drives.coupling_inverse * self.plant.psi
+    }
+
+    /// The sensor frame's orientation in the world at the last sample.
+    pub fn sensor_rotation(&self) -> Matrix3<f64> {
+        self.probe.sensor.rotation
+    }
+
+    fn check_fault(&self, device: &'static str) -> Result<(), HwError> {
+        match self.fault {
+            Some(reason) => Err(HwError::Fault { device, reason }),
+            None => Ok(()),
+        }
+    }
+}
+
+impl hw::Robot for SimCell {
+    fn read_encoders(&mut self) -> Result<EncoderReading, HwError> {
+        self.check_fault("simulated arm")?;
+        let q = self.encoder_joints();
+        let pulses = motor_pulses(self.dynamics.arm(), &q).map_err(|_| HwError::Fault {
+            device: "simulated arm",
+            reason: "encoder count out of range",
+        })?;
+        Ok(EncoderReading {
+            time_s: self.time_s(),
+            pulses,
+        })
+    }
+
+    fn send(&mut self, command: &ArmCommand) -> Result<(), HwError> {
+        self.check_fault("simulated arm")?;
+        command.validate()?;
+        if let ArmCommand::Position(q) = command {
+            for (i, l) in self.dynamics.arm().limits().iter().enumerate() {
+                if !l.contains(q[i]) {
+                    return Err(HwError::InvalidCommand {
+                        joint: i + 1,
+                        value: q[i],
+                        allowed: "an angle within the joint's limits",
+                    });
+                }
+            }
+        }
+        self.command = *command;
+        Ok(())
+    }
+}
+
+impl hw::ForceSensor for SimCell {
+    fn read_raw(&mut self) -> Result<RawWrench, HwError> {
+        self.check_fault("simulated JR3")?;
+        Ok(self.sensor.last)
+    }
+
+    fn calibration(&self) -> &ForceCalibration {
+        self.sensor_model.calibration()
+    }
+
+    fn range(&self) -> hw::Wrench {
+        self.sensor_model.range()
+    }
+}
+
+impl hw::Clock for SimCell {
+    fn now_s(&self) -> f64 {
+        self.time_s()
+    }
+
+    /// Advances the physics to `time_s`; after a failed step the clock stops and the
+    /// arm and sensor report a fault.
+    fn wait_until(&mut self, time_s: f64) {
+        let _ = self.advance_to(time_s);
+    }
+}

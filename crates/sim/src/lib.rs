@@ -1,0 +1,35 @@
+//! The simulated sanding cell: the plant behind bowlsand's `hw` traits (DESIGN §2, §5;
+//! issue 4 "`hw` and `sim`", "Joint servos and the arm").
+//!
+//! - [`drive`]: motors, harmonic-drive compliance, friction, amplifiers and the arm's
+//!   own position servo (model and parameter choice);
+//! - [`plant`]: the arm plant's state and its linearly implicit step;
+//! - [`filter`]: the JR3's low-pass filter, discretised exactly per step;
+//! - [`sensor`]: the JR3 signal chain from tool mechanics to raw channels;
+//! - [`tool`]: the sander or BTU on the flange, sensor frame and tool masses;
+//! - [`cell`]: [`SimCell`], the whole cell implementing [`hw::Robot`],
+//!   [`hw::ForceSensor`] and [`hw::Clock`].
+//!
+//! Units (DESIGN §3): mm, rad, N, s in the API. Two wrench conventions meet here and are
+//! named where they do: `hw::Wrench` and the `cell` crate carry moments in **N·mm**,
+//! `arm::dynamics::Wrench` in **N·m**. The controller sees only `hw`: integer motor
+//! pulses, raw JR3 channels, the simulated clock.
+//!
+//! Determinism: one seed drives every random choice (true bowl, sensor noise) through
+//! SplitMix64 sub-streams; time is a step count; nothing reads the wall clock. Per-step
+//! work allocates nothing (tested with a counting allocator).
+
+#![warn(missing_docs)]
+
+pub mod cell;
+pub mod drive;
+pub mod error;
+pub mod filter;
+pub mod plant;
+pub mod sensor;
+pub mod tool;
+
+pub use crate::cell::{BowlSource, DEFAULT_STEP_S, SimCell, SimConfig, SimEvents, StepProbe, Workpiece};
+pub use drive::{DriveModel, GearCompliance, PositionServo, a465_gears};
+pub use error::SimError;
+pub use tool::{ContactTool, ToolConfig};
