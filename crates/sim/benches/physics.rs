@@ -1,1 +1,119 @@
-fn main() {}
+//! Physics-step and real-time-factor benchmarks of the simulated cell (issue 4
+//! "Performance"): one physics step of the arm with the sander in contact, its parts,
+//! and one simulated second of a sanding-contact run.
+//!
+//! Run: `cargo bench -p sim --bench physics -- --warm-up-time 1 --measurement-time 3`.
+
+use std::hint::black_box;
+
+use arm::dynamics::{Effects, inertia_and_bias};
+use arm::kinematics::jacobian_and_tool;
+use arm::model::JointVector;
+use arm::{AnalyticIk, Pose, Stance};
+use cell::BowlSurface;
+use cell::sander::{SanderContact, ToolState};
+use criterion::{Criterion, criterion_group, criterion_main};
+use hw::{ArmCommand, Clock, Robot};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use sim::{SimCell, SimConfig};
+
+fn pad_down_above_bottom(cell: &SimCell, height_mm: f64) -> Pose {
+    let bottom = cell.bowl().unwrap().world_from_bowl() * nalgebra::Point3::origin();
+    let down = Rotation3::from_matrix_unchecked(Matrix3::new(
+        1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0,
+    ));
+    Isometry3::from_parts(
+        Translation3::new(bottom.x + 20.0, bottom.y, bottom.z + height_mm),
+        UnitQuaternion::from_rotation_matrix(&down),
+    )
+}
+
+/// A thesis cell (true bowl, sander at 8000 rpm) pressing into the bottom of the bowl
+/// in position mode, settled for 0.5 s.
+fn sanding_cell() -> SimCell {
+    let config = SimConfig::thesis(7, Vector3::new(480.0, 0.0, 0.0));
+    let probe = SimCell::new(&config).unwrap();
+    let arm = probe.arm();
+    let ik = AnalyticIk::new(arm).unwrap();
+    let solve = |h| {
+        ik.solve(arm, &pad_down_above_bottom(&probe, h), Stance::FREE, arm.ready_position())
+            .unwrap()
+            .joints_rad
+    };
+    let mut config = config.clone();
+    config.initial_joints = solve(5.0);
+    let mut cell = SimCell::new(&config).unwrap();
+    cell.send(&ArmCommand::Position(solve(-0.3))).unwrap();
+    cell.wait_until(0.5);
+    assert!(cell.probe().contact.normal_force > 1.0, "the bench scene must be in contact");
+    cell
+}
+
+fn physics(c: &mut Criterion) {
+    let mut cell = sanding_cell();
+    c.bench_function("physics step, arm + sander in contact", |b| {
+        b.iter(|| cell.step().unwrap())
+    });
+
+    let mut free = {
+        let mut config = SimConfig::thesis(7, Vector3::new(480.0, 0.0, 0.0));
+        config.workpiece = None;
+        SimCell::new(&config).unwrap()
+    };
+    c.bench_function("physics step, arm + sensor, no bowl", |b| b.iter(|| free.step().unwrap()));
+
+    let q: JointVector = cell.plant_state().q;
+    let v: JointVector = cell.plant_state().v;
+    let d = cell.dynamics().clone();
+    c.bench_function("part: jacobian_and_tool", |b| {
+        b.iter(|| jacobian_and_tool(d.arm(), black_box(&q)))
+    });
+    c.bench_function("part: inertia_and_bias", |b| {
+        b.iter(|| inertia_and_bias(&d, black_box(&q), &v, Effects::RIGID_BODY, None).unwrap())
+    });
+    let bowl = cell.bowl().unwrap().clone();
+    let tool = cell.probe().tool;
+    let mut sander = SanderContact::new(Default::default()).unwrap();
+    let state = ToolState {
+        pose: tool.to_pose(),
+        linear_velocity: Vector3::zeros(),
+        angular_velocity: Vector3::zeros(),
+        time: 0.5,
+    };
+    c.bench_function("part: sander contact (75 pad points)", |b| {
+        b.iter(|| *sander.evaluate(&bowl, black_box(&state)))
+    });
+    let mut removal = cell.removal().unwrap().clone();
+    sander.evaluate(&bowl, &state);
+    c.bench_function("part: removal deposit", |b| {
+        b.iter(|| removal.deposit(black_box(&sander), 2.5e-4))
+    });
+    let drives = cell.drives().clone();
+    let plant0 = *cell.plant_state();
+    let input = sim::plant::DriveInput::Voltage(JointVector::repeat(1.0));
+    c.bench_function("part: plant step (drives + links, implicit)", |b| {
+        b.iter(|| {
+            let mut s = plant0;
+            sim::plant::step(&d, &drives, &mut s, black_box(&input), None, 2.5e-4).unwrap()
+        })
+    });
+    let p = nalgebra::Point3::new(10.0, 5.0, 0.2);
+    c.bench_function("part: true-bowl query", |b| b.iter(|| bowl.query(black_box(&p))));
+
+    let mut run = sanding_cell();
+    let mut group = c.benchmark_group("real time");
+    group.sample_size(10);
+    group.bench_function("one simulated second of sanding contact (500 Hz loop)", |b| {
+        b.iter(|| {
+            let t0 = run.now_s();
+            for k in 1..=500 {
+                run.wait_until(t0 + k as f64 * 0.002);
+                black_box(run.read_encoders().unwrap());
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, physics);
+criterion_main!(benches);

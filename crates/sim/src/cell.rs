@@ -80,6 +80,12 @@ pub struct Workpiece {
     pub chuck: VacuumChuck,
     /// Cell size of the removal map, mm.
     pub removal_cell_mm: f64,
+    /// Interval of the removal map's Preston integration, s (rounded to whole physics
+    /// steps). Removal is slow: integrating `k·p·v` by the rectangle rule at the 2 ms
+    /// control period, from the pad state of one step in each interval, is an unbiased
+    /// estimate of the integral (the orbit keeps |v| constant, so `p·v` varies only with
+    /// the pressure) and saves most of the map's per-step cost.
+    pub removal_interval_s: f64,
 }
 
 /// Everything a simulated cell is built from.
@@ -136,6 +142,7 @@ impl SimConfig {
                 },
                 chuck,
                 removal_cell_mm: 5.0,
+                removal_interval_s: 2e-3,
             }),
             sensor: Jr3Spec::default(),
             calibration: ForceCalibration::thesis_jr3(),
@@ -158,6 +165,8 @@ struct Bowl {
     chuck: ChuckMonitor,
     /// The bowl's centre of mass, world, mm (assumed 0.4·depth up the axis).
     com_world: Point3<f64>,
+    /// Physics steps per removal deposit.
+    removal_every: u64,
 }
 
 /// What happened during a run besides the readings.
@@ -210,7 +219,7 @@ pub struct SimCell {
     contact: Option<Contact>,
     bowl: Option<Bowl>,
     sensor: SensorState,
-    previous_sensor_velocity: Option<(Vector3<f64>, Vector3<f64>)>,
+    previous_jacobian: Option<nalgebra::Matrix6<f64>>,
     probe: StepProbe,
     events: SimEvents,
     fault: Option<&'static str>,
@@ -270,6 +279,14 @@ impl SimCell {
                     100.0,
                     "a finite number in [0.1, 100] mm",
                 )?;
+                check_range(
+                    || "removal interval (s)".into(),
+                    w.removal_interval_s,
+                    0.0,
+                    1.0,
+                    "a finite number in [0, 1] s",
+                )?;
+                let removal_every = ((w.removal_interval_s / h).round() as u64).max(1);
                 let depth = surface.profile().depth();
                 let com_world = surface.world_from_bowl() * Point3::new(0.0, 0.0, 0.4 * depth);
                 Some(Bowl {
@@ -277,6 +294,7 @@ impl SimCell {
                     chuck: ChuckMonitor::new(chuck)?,
                     surface,
                     com_world,
+                    removal_every,
                 })
             }
         };
@@ -322,7 +340,7 @@ impl SimCell {
             contact: Some(contact),
             bowl,
             sensor: SensorState::new(sensor_seed),
-            previous_sensor_velocity: None,
+            previous_jacobian: None,
             probe: StepProbe {
                 time_s: 0.0,
                 tool: Frame::identity(),
@@ -341,8 +359,10 @@ impl SimCell {
             fault: None,
         };
         // A first sample so that the sensor holds a reading before the first step.
-        cell.evaluate_and_sample()?;
-        cell.previous_sensor_velocity = None;
+        let (q0, v0) = (cell.plant.q, cell.plant.v);
+        let (jac, _) = cell.kinematics_and_contact(&q0, &v0, 0.0);
+        let zero = nalgebra::Vector6::zeros();
+        cell.sample_sensor(&(jac * v0), &zero, 0.0);
         Ok(cell)
     }
 
@@ -414,13 +434,18 @@ impl SimCell {
         &self.command
     }
 
-    /// Steps 1–3 of the module docs at the current state: kinematics, contact (with
-    /// removal and chuck updates) and a sensor sample. Returns the external wrench.
-    fn evaluate_and_sample(&mut self) -> Result<ArmWrench, SimError> {
-        let t = self.time_s();
+    /// Steps 1–2 of the module docs: kinematics at the link angles `q` and speeds `v`,
+    /// contact at time `t` (with removal and chuck updates). Returns the Jacobian and the
+    /// external wrench (N, N·m).
+    fn kinematics_and_contact(
+        &mut self,
+        q: &JointVector,
+        v: &JointVector,
+        t: f64,
+    ) -> (nalgebra::Matrix6<f64>, ArmWrench) {
         let arm = self.dynamics.arm();
-        let (jac, tool) = jacobian_and_tool(arm, &self.plant.q);
-        let twist = jac * self.plant.v;
+        let (jac, tool) = jacobian_and_tool(arm, q);
+        let twist = jac * v;
         let lin = Vector3::new(twist[0], twist[1], twist[2]);
         let ang = Vector3::new(twist[3], twist[4], twist[5]);
         let mut contact = ContactWrench::NONE;
@@ -434,8 +459,8 @@ impl SimCell {
             contact = match c {
                 Contact::Sander(s) => {
                     let w = *s.evaluate(&bowl.surface, &state);
-                    if w.contact_fraction > 0.0 {
-                        bowl.removal.deposit(s, self.h);
+                    if w.contact_fraction > 0.0 && self.steps % bowl.removal_every == 0 {
+                        bowl.removal.deposit(s, self.h * bowl.removal_every as f64);
                     }
                     w
                 }
@@ -451,37 +476,50 @@ impl SimCell {
                 bowl.chuck.update(t, &load);
             }
         }
-        // Sensor frame, velocity and (backward-difference) acceleration.
+        self.probe.time_s = t;
+        self.probe.tool = tool;
+        self.probe.tool_velocity = lin;
+        self.probe.tool_angular_velocity = ang;
+        self.probe.contact = contact;
+        (
+            jac,
+            ArmWrench {
+                force_n: contact.force,
+                torque_nm: contact.moment * 1e-3,
+            },
+        )
+    }
+
+    /// Step 3: a sensor sample at time `t` with the tool frame of the last contact
+    /// evaluation, the tool twist `twist` (mm/s, rad/s) and its rate `twist_rate`
+    /// (mm/s², rad/s²), and the last contact wrench.
+    fn sample_sensor(
+        &mut self,
+        twist: &nalgebra::Vector6<f64>,
+        twist_rate: &nalgebra::Vector6<f64>,
+        t: f64,
+    ) {
+        let tool = self.probe.tool;
+        let contact = self.probe.contact;
         let sensor = tool.compose(&self.sensor_in_tool);
-        let arm_s = sensor.translation - tool.translation;
-        let v_s = lin + ang.cross(&arm_s);
-        let (acc, ang_acc) = match self.previous_sensor_velocity {
-            Some((v0, w0)) => ((v_s - v0) / self.h, (ang - w0) / self.h),
-            None => (Vector3::zeros(), Vector3::zeros()),
-        };
-        self.previous_sensor_velocity = Some((v_s, ang));
+        let r = sensor.translation - tool.translation;
+        let w = Vector3::new(twist[3], twist[4], twist[5]);
+        let a_tool = Vector3::new(twist_rate[0], twist_rate[1], twist_rate[2]);
+        let alpha = Vector3::new(twist_rate[3], twist_rate[4], twist_rate[5]);
+        let acc = a_tool + alpha.cross(&r) + w.cross(&w.cross(&r));
         let rot = Rotation3::from_matrix_unchecked(sensor.rotation);
         let input = SensorInput {
             orientation: UnitQuaternion::from_rotation_matrix(&rot),
             position: Point3::from(sensor.translation),
             acceleration: acc,
-            angular_velocity: ang,
-            angular_acceleration: ang_acc,
+            angular_velocity: w,
+            angular_acceleration: alpha,
             contact_force: contact.force,
             contact_moment: contact.moment,
             contact_point: Point3::from(tool.translation),
         };
         self.sensor.sample(&self.sensor_model, &input, t);
-        self.probe.time_s = t;
-        self.probe.tool = tool;
-        self.probe.tool_velocity = lin;
-        self.probe.tool_angular_velocity = ang;
         self.probe.sensor = sensor;
-        self.probe.contact = contact;
-        Ok(ArmWrench {
-            force_n: contact.force,
-            torque_nm: contact.moment * 1e-3,
-        })
     }
 
     /// One physics step (module docs). On error nothing is committed to the arm's state
@@ -498,7 +536,13 @@ impl SimCell {
     }
 
     fn step_inner(&mut self) -> Result<(), SimError> {
-        let external = self.evaluate_and_sample()?;
+        // Contact and sensor at the step's midpoint (q + h q̇/2, t + h/2): the contact
+        // impulse and the sensor's mean acceleration are then centred (second order).
+        let h = self.h;
+        let t_mid = self.time_s() + 0.5 * h;
+        let v0 = self.plant.v;
+        let q_mid = self.plant.q + v0 * (0.5 * h);
+        let (jac, external) = self.kinematics_and_contact(&q_mid, &v0, t_mid);
         let input = match &self.command {
             ArmCommand::Voltage(v) => DriveInput::Voltage(JointVector::from_column_slice(v)),
             ArmCommand::Position(q_ref) => {
@@ -518,12 +562,23 @@ impl SimCell {
             &mut self.plant,
             &input,
             external,
-            self.h,
+            h,
         )?;
         if report.saturated != 0 {
             self.events.saturated_steps += 1;
         }
         self.probe.step = report;
+        // Tool twist and its rate at the midpoint: J (q̇ + q̇')/2 and
+        // J (q̇' − q̇)/h + J̇ q̇ with J̇ from the previous step's Jacobian.
+        let v_mid = (v0 + self.plant.v) * 0.5;
+        let twist = jac * v_mid;
+        let j_dot = match &self.previous_jacobian {
+            Some(prev) => (jac - prev) / h,
+            None => nalgebra::Matrix6::zeros(),
+        };
+        let twist_rate = jac * report.acceleration + j_dot * v_mid;
+        self.previous_jacobian = Some(jac);
+        self.sample_sensor(&twist, &twist_rate, t_mid);
         self.steps += 1;
         Ok(())
     }

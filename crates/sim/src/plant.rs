@@ -1,32 +1,35 @@
 //! The arm plant: the state of links and motors, and the step that advances it.
 //!
-//! # Integrator: linearly implicit Euler in the gear springs, friction and servo
+//! # Integrator: trapezoidal in the gear springs and servo, implicit in friction
 //!
 //! Over one step `h` the inertia `M(q)`, the bias `b = c(q, q̇) + g(q) − Jᵀ F_ext` (from
 //! [`arm::dynamics::inertia_and_bias`]) and the contact wrench are frozen at the step's
-//! start (explicit), while everything stiff — the gear springs and dampers, the friction
-//! tangent and the position servo — is taken at the step's end (implicit). With
-//! `e = h k + d` (per joint), the gear torque at the end of the step is
-//! `τ_s' = k δ + e ∘ (ψ̇' − C q̇')`, and the motor equation, diagonal, gives
+//! start (explicit). Everything stiff is implicit: the gear springs and dampers and the
+//! position servo by the **trapezoidal rule** (A-stable and free of numerical damping,
+//! second order: the gear modes near the 133 Hz orbit keep their physical damping),
+//! the friction tangent by **backward Euler** (L-stable: the regularised Coulomb slope
+//! `F_c/ω_ε` is 10³–10⁴ times stiffer than anything else and must not ring).
+//!
+//! With `δ = ψ − C q`, `δ̇ = ψ̇ − C q̇` and, per joint, `ê = h k/4 + d/2`, the mean gear
+//! torque over the step is `τ̄ = k δ + ê δ̇ + ê δ̇'` (the average of its end values with
+//! `δ' = δ + h (δ̇ + δ̇')/2`). The motor equation, diagonal, gives
 //!
 //! ```text
-//! ψ̇' = α + β ∘ (C q̇'),   D = J_m + h (e + f'(ψ̇) + c_servo)
-//! α  = [J_m ψ̇ + h (u₀ − k δ − f(ψ̇) + f'(ψ̇) ψ̇)] / D,   β = h e / D
+//! ψ̇' = α + β ∘ (C q̇'),   D = J_m + h (ê + c + f'(ψ̇)),   β = h ê / D
+//! α  = [J_m ψ̇ + h (u₀ − k δ − ê δ̇ − f(ψ̇) + f'(ψ̇) ψ̇)] / D
 //! ```
 //!
-//! which, put into the link equation, leaves one symmetric positive-definite 6×6 solve:
+//! (`u₀ − c ψ̇'` the mean drive torque: `K r V` in voltage mode, the trapezoidal servo
+//! `K_p (ψ_ref − ψ) − c ψ̇ + u_ff − c ψ̇'` with `c = K_p h/4 + K_d/2` in position mode),
+//! and the link equation then leaves one symmetric positive-definite 6×6 solve:
 //!
 //! ```text
-//! (M + h Cᵀ Λ C) Δq̇ = h [Cᵀ (k δ + e ∘ α) − Cᵀ Λ C q̇ − b],   Λ = diag(e ∘ (1 − β))
-//! q̇' = q̇ + Δq̇,   q' = q + h q̇',   ψ' = ψ + h ψ̇'           (positions symplectically)
+//! (M + h Cᵀ Λ C) Δq̇ = h [Cᵀ (k δ + ê δ̇ + ê ∘ α) − Cᵀ Λ C q̇ − b],   Λ = diag(ê ∘ (1 − β))
+//! q̇' = q̇ + Δq̇,   q' = q + h (q̇ + q̇')/2,   ψ' = ψ + h (ψ̇ + ψ̇')/2
 //! ```
 //!
-//! For the linear spring–damper–motor–link subsystem this is implicit Euler: stable for
-//! any `h`, and it damps modes above `1/h` numerically (the 360 Hz tool-roll mode is
-//! damped, the modes below 100 Hz that shape the contact force are integrated to within
-//! the step-halving test's tolerance). The contact stays explicit: its stiffest
-//! direction (the pad pressed along its axis, 45 N/mm, against the arm's link-side
-//! inertia) oscillates near 30 Hz, far inside the explicit limit.
+//! The contact stays explicit: its stiffest direction (the pad pressed along its axis,
+//! ≈ 45 N/mm in series with the arm) oscillates near 30 Hz, far inside the explicit limit.
 //!
 //! Allocation-free; everything lives on the stack.
 
@@ -70,9 +73,9 @@ pub enum DriveInput {
 pub struct StepReport {
     /// Link accelerations over the step, `(q̇' − q̇)/h`, rad/s².
     pub acceleration: JointVector,
-    /// Gear torques at the end of the step τ_s', N·m.
+    /// Mean gear torques over the step τ̄, N·m.
     pub gear_torque: JointVector,
-    /// Amplifier torques applied (joint units), N·m.
+    /// Mean amplifier torques over the step (joint units), N·m.
     pub motor_torque: JointVector,
     /// Joints whose amplifier saturated during the step (bit i = joint i+1).
     pub saturated: u8,
@@ -148,13 +151,15 @@ pub fn step(
     let mut motor_torque = JointVector::zeros();
     let mut servo_c = JointVector::zeros();
     let mut saturated = 0u8;
+    let cv = c * state.v;
     for i in 0..JOINT_COUNT {
         let k = drives.stiffness[i];
-        let ei = h * k + drives.damping[i];
+        let ei = 0.25 * h * k + 0.5 * drives.damping[i];
         let delta = state.psi[i] - cq[i];
         let w = state.omega[i];
+        let delta_rate = w - cv[i];
         let (f, df) = drives.friction(i, w);
-        // Drive torque u = u0 − c·ψ̇' (c = 0 in voltage mode).
+        // Mean drive torque over the step u = u0 − c·ψ̇' (c = 0 in voltage mode).
         let (u0, ci) = match input {
             DriveInput::Voltage(volts) => (drives.torque_per_volt[i] * volts[i], 0.0),
             DriveInput::Position {
@@ -163,8 +168,8 @@ pub fn step(
             } => {
                 let kp = drives.servo_kp[i];
                 let kd = drives.servo_kd[i];
-                let u0 = kp * (psi_ref[i] - state.psi[i]) + feed_forward[i];
-                let ci = h * kp + kd;
+                let ci = 0.25 * h * kp + 0.5 * kd;
+                let u0 = kp * (psi_ref[i] - state.psi[i]) - ci * w + feed_forward[i];
                 let limit = (drives.torque_per_volt[i] * drives.voltage_limit[i]).abs();
                 let predicted = u0 - ci * w;
                 if predicted.abs() > limit {
@@ -176,7 +181,7 @@ pub fn step(
             }
         };
         let d = drives.motor_inertia[i] + h * (ei + df + ci);
-        let spring_i = k * delta;
+        let spring_i = k * delta + ei * delta_rate;
         alpha[i] = (drives.motor_inertia[i] * w + h * (u0 - spring_i - f + df * w)) / d;
         beta[i] = h * ei / d;
         lambda[i] = ei * (1.0 - beta[i]);
@@ -200,8 +205,8 @@ pub fn step(
     let v_new = state.v + dv;
     let cv_new = c * v_new;
     let omega_new = alpha + beta.component_mul(&cv_new);
-    let q_new = state.q + v_new * h;
-    let psi_new = state.psi + omega_new * h;
+    let q_new = state.q + (state.v + v_new) * (0.5 * h);
+    let psi_new = state.psi + (state.omega + omega_new) * (0.5 * h);
     let gear_torque = drive_side - lambda.component_mul(&cv_new);
     for i in 0..JOINT_COUNT {
         motor_torque[i] -= servo_c[i] * omega_new[i];
