@@ -36,16 +36,24 @@ fn sanding_cell() -> SimCell {
     let arm = probe.arm();
     let ik = AnalyticIk::new(arm).unwrap();
     let solve = |h| {
-        ik.solve(arm, &pad_down_above_bottom(&probe, h), Stance::FREE, arm.ready_position())
-            .unwrap()
-            .joints_rad
+        ik.solve(
+            arm,
+            &pad_down_above_bottom(&probe, h),
+            Stance::FREE,
+            arm.ready_position(),
+        )
+        .unwrap()
+        .joints_rad
     };
     let mut config = config.clone();
     config.initial_joints = solve(5.0);
     let mut cell = SimCell::new(&config).unwrap();
     cell.send(&ArmCommand::Position(solve(-0.3))).unwrap();
     cell.wait_until(0.5);
-    assert!(cell.probe().contact.normal_force > 1.0, "the bench scene must be in contact");
+    assert!(
+        cell.probe().contact.normal_force > 1.0,
+        "the bench scene must be in contact"
+    );
     cell
 }
 
@@ -60,7 +68,9 @@ fn physics(c: &mut Criterion) {
         config.workpiece = None;
         SimCell::new(&config).unwrap()
     };
-    c.bench_function("physics step, arm + sensor, no bowl", |b| b.iter(|| free.step().unwrap()));
+    c.bench_function("physics step, arm + sensor, no bowl", |b| {
+        b.iter(|| free.step().unwrap())
+    });
 
     let q: JointVector = cell.plant_state().q;
     let v: JointVector = cell.plant_state().v;
@@ -98,20 +108,25 @@ fn physics(c: &mut Criterion) {
         })
     });
     let p = nalgebra::Point3::new(10.0, 5.0, 0.2);
-    c.bench_function("part: true-bowl query", |b| b.iter(|| bowl.query(black_box(&p))));
+    c.bench_function("part: true-bowl query", |b| {
+        b.iter(|| bowl.query(black_box(&p)))
+    });
 
     let mut run = sanding_cell();
     let mut group = c.benchmark_group("real time");
     group.sample_size(10);
-    group.bench_function("one simulated second of sanding contact (500 Hz loop)", |b| {
-        b.iter(|| {
-            let t0 = run.now_s();
-            for k in 1..=500 {
-                run.wait_until(t0 + k as f64 * 0.002);
-                black_box(run.read_encoders().unwrap());
-            }
-        })
-    });
+    group.bench_function(
+        "one simulated second of sanding contact (500 Hz loop)",
+        |b| {
+            b.iter(|| {
+                let t0 = run.now_s();
+                for k in 1..=500 {
+                    run.wait_until(t0 + k as f64 * 0.002);
+                    black_box(run.read_encoders().unwrap());
+                }
+            })
+        },
+    );
     group.finish();
 }
 

@@ -2,19 +2,21 @@
 //! tool contact with the true bowl, material removal, vacuum chuck, JR3 — advanced at a
 //! fixed physics step, seeded and bit-for-bit deterministic.
 //!
-//! # One physics step (time `t_n = n·h`)
+//! # One physics step (from `t_n = n·h` to `t_{n+1}`)
 //!
-//! 1. Kinematics: tool frame and geometric Jacobian at the link angles `q`
+//! 1. Kinematics at the step's midpoint `q + h q̇/2`: tool frame and geometric Jacobian
 //!    ([`arm::kinematics::jacobian_and_tool`]); tool twist `J q̇` (mm/s, rad/s).
-//! 2. Contact: the sander (or BTU) against the true bowl at that pose and twist
-//!    ([`cell::sander::SanderContact::evaluate`]); the result is the wrench the wood applies
-//!    to the tool (world frame, N, N·mm about the tool point). It enters the dynamics as
-//!    the external wrench (N·m: moments ÷ 1000), it is deposited into the Preston removal
-//!    map for `h`, and its reaction loads the chuck, which reports the first slip.
-//! 3. Sensor: the JR3 samples the tool's mechanics (sensor-frame acceleration from the
-//!    backward difference of its velocity over the step) and the contact wrench
-//!    ([`crate::sensor`]); the sample is stamped `t_n`.
-//! 4. Drives and links advance to `t_{n+1}` ([`crate::plant::step`]).
+//! 2. Contact at `t_n + h/2`: the sander (or BTU) against the true bowl at that pose
+//!    and twist ([`cell::sander::SanderContact::evaluate`]); the result is the wrench the
+//!    wood applies to the tool (world frame, N, N·mm about the tool point). It enters the
+//!    dynamics as the external wrench (moments ÷ 1000 → N·m), it is deposited into the
+//!    Preston removal map, and its reaction loads the chuck, which reports the first slip.
+//!    Evaluating the contact at the midpoint makes its impulse second-order accurate
+//!    (a kick-drift scheme for the contact stiffness).
+//! 3. Drives and links advance to `t_{n+1}` ([`crate::plant::step`]).
+//! 4. The JR3 samples at `t_n + h/2` ([`crate::sensor`]): the tool's twist there,
+//!    `J (q̇ + q̇')/2`, its rate `J (q̇' − q̇)/h + J̇ q̇` (J̇ from the previous step's
+//!    Jacobian), and the contact wrench of step 2. A reading is thus at most `h/2` old.
 //!
 //! Time is the step count times `h` (no accumulated sums, no wall clock), so equal seeds
 //! and equal command sequences give identical readings.
@@ -22,16 +24,20 @@
 //! # Physics step
 //!
 //! The default step is **h = 0.25 ms (4 kHz)**, 8 steps per 2 ms control period:
-//! - the orbit (8000 rpm, 133 Hz) is sampled 30 times per turn, so the held contact
-//!   force loses `1 − sinc(π f h)` ≈ 0.2 % of the orbital amplitude;
+//! - the orbit (8000 rpm, 133 Hz) is sampled 30 times per turn (midpoint rule: the
+//!   orbital impulse per step is exact to `(ωh)²/24` ≈ 0.2 %);
 //! - the pad contact (≈ 45 N/mm) against the arm's link-side inertia oscillates near
 //!   30 Hz, `ω h` ≈ 0.05, far inside the explicit limit 2;
 //! - the gear springs are implicit ([`crate::plant`]); the gears' 65 Hz locked-link modes
-//!   have `ω h` = 0.1, so implicit Euler's numerical damping on them is ≈ 5 % per period;
-//! - the servo (15 Hz) and friction tangents are implicit too.
+//!   have `ω h` = 0.1; the trapezoidal rule adds no numerical damping and a phase error
+//!   of `(ωh)²/12` ≈ 0.1 %;
+//! - the servo (15 Hz, trapezoidal) and the friction tangent (backward Euler) are
+//!   implicit too.
 //!
 //! The step-halving test (`tests/step_halving.rs`) shows that h/2 changes a sanding run's
-//! force RMSE by well under 2 %.
+//! force RMSE by 0.3 % (the RMSE converges at second order: from h = 1 ms down to
+//! 62.5 µs it reads 16.97, 17.68, 17.89, 17.94, 17.96 N; 0.5 ms would pass the 2 %
+//! criterion with 1.2 %, but 0.25 ms leaves a margin for harsher scenes).
 
 use arm::dynamics::{ArmDynamics, DynamicModel, Wrench as ArmWrench, gravity_torques};
 use arm::kinematics::jacobian_and_tool;
@@ -68,7 +74,7 @@ pub enum BowlSource {
     },
     /// A given bowl (e.g. [`TrueBowl::perfect`]); its own chuck pose replaces the
     /// chuck's.
-    Given(TrueBowl),
+    Given(Box<TrueBowl>),
 }
 
 /// The workpiece on its chuck.
@@ -266,7 +272,7 @@ impl SimCell {
                     BowlSource::Generated { nominal, variation } => {
                         TrueBowl::generate(*nominal, w.chuck.pose, variation, bowl_seed)?
                     }
-                    BowlSource::Given(b) => b.clone(),
+                    BowlSource::Given(b) => (**b).clone(),
                 };
                 let chuck = VacuumChuck {
                     pose: *surface.chuck(),
@@ -427,6 +433,15 @@ impl SimCell {
     /// The Preston removal map, if there is a bowl.
     pub fn removal(&self) -> Option<&RemovalMap> {
         self.bowl.as_ref().map(|b| &b.removal)
+    }
+
+    /// The sander's contact evaluator with its per-pad-point state of the last step
+    /// (`None` when the BTU is mounted).
+    pub fn sander(&self) -> Option<&SanderContact> {
+        match &self.contact {
+            Some(Contact::Sander(s)) => Some(s),
+            _ => None,
+        }
     }
 
     /// The command currently acting.

@@ -273,3 +273,41 @@ impl DriveModel {
         (f, slope)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rigid_limit_reproduces_the_arm_crates_drive_terms() {
+        // Protects the joint-unit motor model against thesis Eq. 4.31 as `arm` writes
+        // it: Cᵀ diag(I r²) C = M_r and Cᵀ (K r ∘ V) = Gᵀ K V.
+        let d = ArmDynamics::crs_a465();
+        let m = DriveModel::new(&d, &a465_gears(), &PositionServo::default()).unwrap();
+        let c = m.coupling();
+        let rotor = c.transpose() * Matrix6::from_diagonal(m.motor_inertia()) * c;
+        assert!((rotor - d.rotor_inertia_matrix()).amax() < 1e-12);
+        let v = JointVector::new(1.0, -2.0, 3.0, -4.0, 5.0, -6.0);
+        let ours = c.transpose() * m.torque_per_volt().component_mul(&v);
+        assert!((ours - d.joint_torque_from_voltage(&v)).amax() < 1e-12);
+    }
+
+    #[test]
+    fn regularised_coulomb_friction_is_odd_bounded_and_its_slope_is_exact() {
+        // Protects the friction law and the tangent the implicit step uses.
+        let d = ArmDynamics::crs_a465();
+        let m = DriveModel::new(&d, &a465_gears(), &PositionServo::default()).unwrap();
+        for w in [-1.0, -1e-3, -1e-5, 0.0, 2e-4, 0.5] {
+            let (f, df) = m.friction(0, w);
+            let (fm, _) = m.friction(0, -w);
+            assert_eq!(f, -fm);
+            assert!(f.abs() <= m.coulomb[0] + m.viscous[0] * w.abs() + 1e-12);
+            let e = 1e-9;
+            let numeric = (m.friction(0, w + e).0 - m.friction(0, w - e).0) / (2.0 * e);
+            assert!(
+                (numeric - df).abs() < 1e-4 * df.abs().max(1.0),
+                "{w}: {numeric} vs {df}"
+            );
+        }
+    }
+}

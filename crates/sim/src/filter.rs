@@ -41,7 +41,10 @@ impl LowPassModel {
         // A + σI = [[σ, 1], [−ω², −2ζω + σ]].
         let phi = [
             [decay * (c + k * sigma), decay * k],
-            [decay * k * (-w * w), decay * (c + k * (sigma - 2.0 * zeta * w))],
+            [
+                decay * k * (-w * w),
+                decay * (c + k * (sigma - 2.0 * zeta * w)),
+            ],
         ];
         let gamma = [1.0 - phi[0][0], -phi[1][0]];
         Self {
@@ -130,6 +133,9 @@ mod tests {
                 peak = peak.max(y.abs());
             }
         }
-        assert!((peak - std::f64::consts::FRAC_1_SQRT_2).abs() < 2e-3, "{peak}");
+        assert!(
+            (peak - std::f64::consts::FRAC_1_SQRT_2).abs() < 2e-3,
+            "{peak}"
+        );
     }
 }

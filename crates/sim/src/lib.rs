@@ -29,7 +29,9 @@ pub mod plant;
 pub mod sensor;
 pub mod tool;
 
-pub use crate::cell::{BowlSource, DEFAULT_STEP_S, SimCell, SimConfig, SimEvents, StepProbe, Workpiece};
+pub use crate::cell::{
+    BowlSource, DEFAULT_STEP_S, SimCell, SimConfig, SimEvents, StepProbe, Workpiece,
+};
 pub use drive::{DriveModel, GearCompliance, PositionServo, a465_gears};
 pub use error::SimError;
 pub use tool::{ContactTool, ToolConfig};

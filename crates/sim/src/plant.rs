@@ -35,7 +35,6 @@
 
 use arm::dynamics::{ArmDynamics, Effects, Wrench, inertia_and_bias};
 use arm::model::{JOINT_COUNT, JointVector};
-use nalgebra::Matrix6;
 
 use crate::drive::DriveModel;
 use crate::error::SimError;
@@ -79,49 +78,6 @@ pub struct StepReport {
     pub motor_torque: JointVector,
     /// Joints whose amplifier saturated during the step (bit i = joint i+1).
     pub saturated: u8,
-}
-
-/// Solves `A x = b` for symmetric positive-definite `A` (Cholesky on the stack).
-#[inline(always)]
-fn cholesky_solve(a: &Matrix6<f64>, b: &JointVector) -> Option<JointVector> {
-    const N: usize = JOINT_COUNT;
-    let mut l = [[0.0f64; N]; N];
-    let mut inv_diag = [0.0f64; N];
-    for j in 0..N {
-        let mut s = a[(j, j)];
-        for k in 0..j {
-            s -= l[j][k] * l[j][k];
-        }
-        if !(s > 0.0) {
-            return None;
-        }
-        let inv = 1.0 / s.sqrt();
-        inv_diag[j] = inv;
-        for i in j + 1..N {
-            let mut t = a[(i, j)];
-            for k in 0..j {
-                t -= l[i][k] * l[j][k];
-            }
-            l[i][j] = t * inv;
-        }
-    }
-    let mut y = [0.0f64; N];
-    for i in 0..N {
-        let mut t = b[i];
-        for k in 0..i {
-            t -= l[i][k] * y[k];
-        }
-        y[i] = t * inv_diag[i];
-    }
-    let mut x = JointVector::zeros();
-    for i in (0..N).rev() {
-        let mut t = y[i];
-        for k in i + 1..N {
-            t -= l[k][i] * x[k];
-        }
-        x[i] = t * inv_diag[i];
-    }
-    Some(x)
 }
 
 /// Advances `state` by `h` seconds under `input` and the environment's wrench on the
@@ -201,7 +157,8 @@ pub fn step(
     let a = m + ctlc * h;
     let drive_side = spring + e.component_mul(&alpha);
     let rhs = (c.tr_mul(&drive_side) - ctlc * state.v - bias) * h;
-    let dv = cholesky_solve(&a, &rhs).ok_or(SimError::SingularInertia)?;
+    // nalgebra's Cholesky on a fixed-size matrix lives on the stack.
+    let dv = a.cholesky().ok_or(SimError::SingularInertia)?.solve(&rhs);
     let v_new = state.v + dv;
     let cv_new = c * v_new;
     let omega_new = alpha + beta.component_mul(&cv_new);

@@ -61,13 +61,7 @@ impl SensorModel {
     ) -> Result<Self, SimError> {
         // The cell's sensor supplies the tool mechanics (and validates spec and tool);
         // its own noise generator and filter are not used here.
-        let mechanics = Jr3Sensor::new(
-            spec,
-            cell::sensor::CalibrationChain::thesis(),
-            tool,
-            h,
-            0,
-        )?;
+        let mechanics = Jr3Sensor::new(spec, cell::sensor::CalibrationChain::thesis(), tool, h, 0)?;
         let scale = (1.0 / (JR3_SAMPLE_RATE_HZ * h)).sqrt();
         let range = [
             spec.force_range.x,

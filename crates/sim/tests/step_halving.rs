@@ -57,7 +57,11 @@ fn halving_the_step_changes_force_rmse_by_less_than_2_percent() {
         100.0 * rel_z
     );
     assert!(rel < 0.02, "force RMSE changed by {:.2} %", 100.0 * rel);
-    assert!(rel_z < 0.02, "normal-force RMSE changed by {:.2} %", 100.0 * rel_z);
+    assert!(
+        rel_z < 0.02,
+        "normal-force RMSE changed by {:.2} %",
+        100.0 * rel_z
+    );
 }
 
 /// Diagnostic (not run by default): the RMSE over a range of steps.

@@ -23,7 +23,7 @@ pub fn perfect_bowl_config(seed: u64, sander: SanderModel) -> SimConfig {
     let dims = BowlDimensions::new(370.0, 148.0, 160.0).unwrap();
     let chuck = Pose::translation(CHUCK[0], CHUCK[1], CHUCK[2]);
     let bowl = TrueBowl::perfect(dims, chuck, 10.0, WoodProperties::MEAN).unwrap();
-    c.workpiece.as_mut().unwrap().bowl = BowlSource::Given(bowl);
+    c.workpiece.as_mut().unwrap().bowl = BowlSource::Given(Box::new(bowl));
     c.tool = ToolConfig::sander(sander);
     c
 }
