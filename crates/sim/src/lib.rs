@@ -19,6 +19,23 @@
 //! SplitMix64 sub-streams; time is a step count; nothing reads the wall clock. Per-step
 //! work allocates nothing (tested with a counting allocator).
 
+//!
+//! # Performance (criterion, `cargo bench -p sim --bench physics -- --warm-up-time 1
+//! --measurement-time 3`, 2-core machine shared with other builds)
+//!
+//! | what | time |
+//! | --- | --- |
+//! | physics step, arm + sensor, no bowl | 1.6–2.6 µs |
+//! | physics step, arm + sander in contact (true bowl, 8000 rpm) | 34 µs |
+//! | — of which `cell`'s sander contact (75 pad points) | 22–29 µs |
+//! | — of which the removal map (every 8th step, 9–12 µs each) | 1.1–1.5 µs |
+//! | — of which the implicit plant step | 0.8–1.0 µs |
+//! | one simulated second of sanding contact (4000 steps) | 112 ms (9× real time) |
+//!
+//! Without contact the plant runs at 100–150× real time; in contact the `cell` crate's
+//! per-pad-point true-bowl queries (≈ 150 ns each, 75 per step) dominate, and the 4 µs /
+//! 100× targets need that evaluation to become about ten times cheaper.
+
 #![warn(missing_docs)]
 
 pub mod cell;

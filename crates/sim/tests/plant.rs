@@ -351,3 +351,60 @@ fn invalid_parameters_are_rejected_by_name() {
     let e = SimCell::new(&c).unwrap_err().to_string();
     assert!(e.contains("gear stiffness of joint 4"), "{e}");
 }
+
+#[test]
+fn a_weak_chuck_reports_the_slip_as_an_event() {
+    // Protects chuck monitoring: with too little vacuum for the sanding load, the first
+    // slip is reported with its time, and the run goes on.
+    let mut config = thesis(8);
+    let chuck = &mut config.workpiece.as_mut().unwrap().chuck;
+    chuck.vacuum = 1e-4; // 1.1 N of vacuum force
+    chuck.ring_friction = 0.05; // slippery rings: ≈ 2 N of sliding capacity under load
+    let probe = SimCell::new(&config).unwrap();
+    let bowl = probe.bowl().unwrap().clone();
+    let start = joints_for(&probe, &above_bottom(&bowl, 5.0));
+    let press = joints_for(&probe, &above_bottom(&bowl, -0.3));
+    let mut cell = cell_at(config, start);
+    assert!(cell.events().chuck_slip.is_none(), "{:?}", cell.events());
+    cell.send(&ArmCommand::Position(press)).unwrap();
+    cell.wait_until(0.3);
+    let (t, event) = cell.events().chuck_slip.expect("the weak chuck must slip");
+    assert!(
+        t > 0.0 && t <= 0.3 && event.load > event.capacity,
+        "{t} {event:?}"
+    );
+    let strong = SimCell::new(&thesis(8)).unwrap();
+    assert!(strong.events().chuck_slip.is_none());
+}
+
+#[test]
+fn the_ball_transfer_unit_rolls_where_the_sander_rubs() {
+    // Protects the BTU tool path: it touches the bowl, and its tangential force per unit
+    // normal load is a small fraction of the sander's (thesis §5.1.4).
+    let mut btu_config = thesis(12);
+    btu_config.tool = sim::ToolConfig::btu(Default::default());
+    let run = |config: sim::SimConfig| {
+        let probe = SimCell::new(&config).unwrap();
+        let bowl = probe.bowl().unwrap().clone();
+        let mut p = above_bottom(&bowl, 2.0);
+        p.translation.vector.x += 30.0;
+        let start = joints_for(&probe, &p);
+        p.translation.vector.z -= 2.5;
+        let press = joints_for(&probe, &p);
+        let mut cell = cell_at(config, start);
+        cell.send(&ArmCommand::Position(press)).unwrap();
+        cell.wait_until(0.5);
+        let (mut n, mut t) = (0.0, 0.0);
+        for k in 1..=100 {
+            cell.wait_until(0.5 + k as f64 * 1e-3);
+            n += cell.probe().contact.normal_force;
+            t += cell.probe().contact.tangential_force;
+        }
+        (n / 100.0, t / 100.0)
+    };
+    let (n_btu, t_btu) = run(btu_config);
+    let (n_sander, t_sander) = run(thesis(12));
+    println!("BTU N {n_btu:.2} T {t_btu:.3}; sander N {n_sander:.2} T {t_sander:.3}");
+    assert!(n_btu > 1.0 && n_sander > 1.0);
+    assert!(t_btu / n_btu < 0.2 * t_sander / n_sander);
+}
