@@ -30,6 +30,7 @@ pub mod pose;
 pub mod rng;
 pub mod robot_file;
 pub mod urdf;
+pub mod wrench;
 
 pub use ik::{AnalyticIk, Elbow, IkCandidate, IkError, IkSolution, Label, Reach, Stance, Wrist};
 pub use kinematics::{SingularityMeasure, forward_kinematics, jacobian, singularity_measure};

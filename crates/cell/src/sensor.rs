@@ -49,36 +49,7 @@ pub const THESIS_CALIBRATION_MATRIX: [[f64; 6]; 6] = [
 /// Standard gravity vector, world frame, mm/s².
 pub const GRAVITY_MM_S2: Vector3<f64> = Vector3::new(0.0, 0.0, -9810.0);
 
-/// A wrench: force (N) and moment (N·mm) in a stated frame about a stated point.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct Wrench {
-    /// Force, N.
-    pub force: Vector3<f64>,
-    /// Moment, N·mm.
-    pub moment: Vector3<f64>,
-}
-
-impl Wrench {
-    /// The six numbers `(Fx, Fy, Fz, Mx, My, Mz)` in N and N·mm.
-    pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.force.x,
-            self.force.y,
-            self.force.z,
-            self.moment.x,
-            self.moment.y,
-            self.moment.z,
-        )
-    }
-
-    /// From `(Fx, Fy, Fz, Mx, My, Mz)` in N and N·mm.
-    pub fn from_vector(v: &Vector6<f64>) -> Self {
-        Self {
-            force: Vector3::new(v[0], v[1], v[2]),
-            moment: Vector3::new(v[3], v[4], v[5]),
-        }
-    }
-}
+pub use arm::wrench::Wrench;
 
 /// Recorded = gain·applied + offset for one axis (thesis Eq. 3.2–3.4).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -8,46 +8,9 @@
 //! `(F_rec − o)/g`. Moments carry no correction (gain 1, offset 0) since the thesis
 //! measured none.
 
-use nalgebra::{Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix6, Vector6};
 
-/// A force (N) and moment (N·mm) in one frame, forces first.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct Wrench {
-    /// Force, N.
-    pub force: Vector3<f64>,
-    /// Moment, N·mm.
-    pub moment: Vector3<f64>,
-}
-
-impl Wrench {
-    /// The wrench as `[Fx Fy Fz Mx My Mz]`.
-    pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.force.x,
-            self.force.y,
-            self.force.z,
-            self.moment.x,
-            self.moment.y,
-            self.moment.z,
-        )
-    }
-
-    /// The wrench of `[Fx Fy Fz Mx My Mz]`.
-    pub fn from_vector(v: &Vector6<f64>) -> Self {
-        Wrench {
-            force: Vector3::new(v[0], v[1], v[2]),
-            moment: Vector3::new(v[3], v[4], v[5]),
-        }
-    }
-
-    /// True when every component is finite.
-    pub fn is_finite(&self) -> bool {
-        self.force
-            .iter()
-            .chain(self.moment.iter())
-            .all(|v| v.is_finite())
-    }
-}
+pub use arm::wrench::Wrench;
 
 /// Raw channels → wrench: `w = (C·c − offset) ⊘ gain` per component.
 #[derive(Clone, Debug, PartialEq)]
@@ -264,7 +227,7 @@ mod tests {
         ) {
             // Protects the calibration chain round trip through Table 3.1 and Eq. 3.2–3.4.
             let cal = ForceCalibration::thesis_jr3();
-            let w = Wrench { force: Vector3::from(f), moment: Vector3::from(m) };
+            let w = Wrench { force: nalgebra::Vector3::from(f), moment: nalgebra::Vector3::from(m) };
             let back = cal.wrench(&cal.channels(&w));
             prop_assert!((back.to_vector() - w.to_vector()).norm() < 1e-9);
         }
