@@ -1,4 +1,5 @@
-//! Force-sensor calibration: raw channels → wrench, and fitting gains from static weights.
+//! Force-sensor calibration: raw channels → wrench (the fit of gains from static
+//! weights, `bowlsand sensor calibrate`, lives in `cell::calibration`).
 //!
 //! The JR3 of the thesis (§3.2) turns its six bridge voltages `c` into a wrench with
 //! the maker's 6×6 matrix (Table 3.1): `w_rec = C · c`. Static weights then showed
@@ -38,18 +39,6 @@ pub enum CalibrationError {
         value: f64,
         /// Allowed range in words.
         allowed: &'static str,
-    },
-    /// Too few distinct points to fit a line.
-    #[error(
-        "axis {axis} has {points} calibration point(s) with {distinct} distinct applied value(s); a line needs at least 2 distinct"
-    )]
-    TooFewPoints {
-        /// Axis name.
-        axis: String,
-        /// Points given.
-        points: usize,
-        /// Distinct applied values.
-        distinct: usize,
     },
 }
 
@@ -143,81 +132,10 @@ impl ForceCalibration {
     }
 }
 
-/// A straight line `recorded = gain·applied + offset` fitted by least squares.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LineFit {
-    /// Slope (recorded per applied).
-    pub gain: f64,
-    /// Intercept, in the recorded unit.
-    pub offset: f64,
-    /// Pearson's correlation coefficient r of the points.
-    pub correlation: f64,
-    /// Points used.
-    pub points: usize,
-}
-
-/// Fits `recorded = gain·applied + offset` by ordinary least squares (thesis Eq. 3.2).
-pub fn fit_line(
-    axis: &str,
-    applied: &[f64],
-    recorded: &[f64],
-) -> Result<LineFit, CalibrationError> {
-    let n = applied.len().min(recorded.len());
-    let mut distinct: Vec<f64> = applied[..n].to_vec();
-    distinct.sort_by(f64::total_cmp);
-    distinct.dedup();
-    if n < 2 || distinct.len() < 2 {
-        return Err(CalibrationError::TooFewPoints {
-            axis: axis.to_string(),
-            points: n,
-            distinct: distinct.len(),
-        });
-    }
-    let nf = n as f64;
-    let mx = applied[..n].iter().sum::<f64>() / nf;
-    let my = recorded[..n].iter().sum::<f64>() / nf;
-    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-    for (x, y) in applied[..n].iter().zip(&recorded[..n]) {
-        sxx += (x - mx) * (x - mx);
-        sxy += (x - mx) * (y - my);
-        syy += (y - my) * (y - my);
-    }
-    let gain = sxy / sxx;
-    let correlation = if syy > 0.0 {
-        sxy / (sxx * syy).sqrt()
-    } else {
-        1.0
-    };
-    Ok(LineFit {
-        gain,
-        offset: my - gain * mx,
-        correlation,
-        points: n,
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
-
-    #[test]
-    fn thesis_table_3_2_gives_equation_3_2() {
-        // Protects the least-squares fit on the thesis's own numbers (Table 3.2 → Eq. 3.2).
-        let applied = [9.81, 4.90, 3.92, 1.96];
-        let recorded = [4.25, 2.25, 1.7, 0.85];
-        let f = fit_line("Fz", &applied, &recorded).unwrap();
-        assert_eq!(format!("{:.3}", f.gain), "0.432");
-        assert_eq!(format!("{:.3}", f.offset), "0.038");
-        assert_eq!(format!("{:.3}", f.correlation), "0.999");
-    }
-
-    #[test]
-    fn a_line_needs_two_distinct_points() {
-        // Protects the fit's input check.
-        assert!(fit_line("Fx", &[1.0, 1.0], &[0.4, 0.5]).is_err());
-        assert!(fit_line("Fx", &[1.0], &[0.4]).is_err());
-    }
 
     proptest! {
         #[test]
