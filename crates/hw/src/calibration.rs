@@ -8,6 +8,10 @@
 //! o = 0.094, 0.010, 0.038 N for x, y, z), so the applied force is
 //! `(F_rec − o)/g`. Moments carry no correction (gain 1, offset 0) since the thesis
 //! measured none.
+//!
+//! The maker's matrix gives moments in N·m (with about 10 N or N·m per volt on every
+//! axis, a realistic moment then needs a realistic voltage); the [`Wrench`] carries
+//! them in N·mm, so the moment rows are scaled by 1000 on the way out and back.
 
 use nalgebra::{Matrix6, Vector6};
 
@@ -41,6 +45,9 @@ pub enum CalibrationError {
         allowed: &'static str,
     },
 }
+
+/// Factors from the matrix's units (N, N·m) to the [`Wrench`]'s (N, N·mm).
+const MATRIX_TO_WRENCH_UNITS: Vector6<f64> = Vector6::new(1.0, 1.0, 1.0, 1000.0, 1000.0, 1000.0);
 
 /// Axis names in component order.
 pub const AXES: [&str; 6] = ["Fx", "Fy", "Fz", "Mx", "My", "Mz"];
@@ -110,23 +117,26 @@ impl ForceCalibration {
         &self.gain
     }
 
-    /// Per-axis offsets `o` (N, N·mm).
+    /// Per-axis offsets `o` (N, and N·m for the moments, the matrix's units).
     pub fn offset(&self) -> &Vector6<f64> {
         &self.offset
     }
 
-    /// Wrench in the sensor frame from raw channels: `(C·c − o) ⊘ g`.
+    /// Wrench in the sensor frame from raw channels: `(C·c − o) ⊘ g`, moments
+    /// converted from the matrix's N·m to N·mm.
     #[inline]
     pub fn wrench(&self, channels: &[f64; 6]) -> Wrench {
         let recorded = self.matrix * Vector6::from_column_slice(channels);
-        Wrench::from_vector(&(recorded - self.offset).component_div(&self.gain))
+        let w = (recorded - self.offset).component_div(&self.gain);
+        Wrench::from_vector(&w.component_mul(&MATRIX_TO_WRENCH_UNITS))
     }
 
     /// The raw channels a sensor with this calibration gives for a true wrench:
     /// `c = C⁻¹ (g ∘ w + o)` (what a simulated sensor must output).
     #[inline]
     pub fn channels(&self, wrench: &Wrench) -> [f64; 6] {
-        let recorded = self.gain.component_mul(&wrench.to_vector()) + self.offset;
+        let w = wrench.to_vector().component_div(&MATRIX_TO_WRENCH_UNITS);
+        let recorded = self.gain.component_mul(&w) + self.offset;
         let c = self.matrix_inverse * recorded;
         [c[0], c[1], c[2], c[3], c[4], c[5]]
     }
