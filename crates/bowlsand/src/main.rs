@@ -3,6 +3,7 @@
 mod dyn_cmd;
 mod io;
 mod kin;
+mod plan_cmd;
 mod sensor_cmd;
 
 use clap::{Parser, Subcommand};
@@ -23,6 +24,8 @@ enum Command {
     Dyn(dyn_cmd::DynArgs),
     /// Model export: urdf.
     Model(dyn_cmd::ModelArgs),
+    /// Plan a trajectory on the bowl: summary, and the samples to CSV.
+    Plan(plan_cmd::PlanArgs),
     /// The force sensor: calibration from static weights, tool mass and COM.
     #[command(subcommand)]
     Sensor(sensor_cmd::SensorCommand),
@@ -32,6 +35,7 @@ fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     let code = match cli.command {
         Command::Kin(args) => kin::run(args)?,
+        Command::Plan(args) => plan_cmd::run(args)?,
         Command::Sensor(command) => sensor_cmd::run(&command)?,
         Command::Dyn(args) => dyn_cmd::run(args)?,
         Command::Model(args) => dyn_cmd::run_model(args)?,

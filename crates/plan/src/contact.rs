@@ -1,0 +1,375 @@
+//! Where the tool point must be for the tool to just touch the surface (algorithm).
+//!
+//! Frame: the *meridian frame* of a pass — the bowl frame turned about its axis so the
+//! contact location lies in its x–z half-plane (x = radius ≥ 0, y normal to the plane,
+//! z up). Tool orientations there are `R = Ry(β)`, so the pressing direction
+//! `u = R·x̂` and the pad's in-plane axis `R·ẑ` lie in the x–z plane and `R·ŷ = ŷ`;
+//! by the bowl's rotational symmetry every pass and the spiral reduce to this case.
+//!
+//! **Ball (BTU):** `S_p = S + ρ n` (exact: the sphere touches a surface whose radii of
+//! curvature exceed ρ at the point S).
+//!
+//! **Pad (sander):** a disc of radius ρ, centre C, normal u. Start from
+//! `C₀ = S − ρ·p/max(|p|, sin 5°)` with `p = m − (m·u)u` the projection of the inward
+//! normal `m = −n` onto the pad plane (so the pad's lowest rim point sits on S when
+//! the pad is tilted by more than 5°, and C₀ → S continuously as the pad becomes
+//! flush), then move along `n`, `C = C₀ + λn`, until the pad's minimum gap to the
+//! surface is zero: `g(λ) = min(min_φ gap(C + ρ(cos φ ŵ + sin φ ŷ)), gap_edge(C)) = 0`,
+//! ŵ = R·ẑ. The pad's minimum over its face lies on its rim circle wherever the
+//! surface is concave (the cavity is convex, and the distance to the boundary of a
+//! convex set is concave inside it, so its minimum over the disc is at an extreme
+//! point); the rim's inside edge, which is convex, is handled by the exact
+//! point-to-disc distance `gap_edge`. By symmetry about the meridian plane φ ∈ [0, π].
+//! The gap function ([`crate::surface::gap`]) has the signed distance's zero set and
+//! sign, so its root λ is exact; λ is found by a safeguarded secant to 1e-7 mm and φ
+//! by parabolic steps to 1e-7 rad.
+
+use arm::Pose;
+use cell::BowlProfile;
+use nalgebra::{Matrix3, Vector3};
+
+use crate::surface::{PathPoint, gap};
+use crate::tool::ContactShape;
+
+/// Tilt below which the pad counts as flush and C₀ shrinks towards S: sin 5°.
+const FLUSH_SIN: f64 = 0.087_155_742_747_658_17;
+/// Rim samples over φ ∈ [0, π] for the global search.
+const RIM_SCAN: usize = 24;
+/// Tolerance on λ, mm.
+const LIFT_TOLERANCE_MM: f64 = 1e-7;
+
+/// The solved contact of one sample, in the meridian frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Touch {
+    /// Tool point (pad or ball centre) S_p, mm.
+    pub tcp: Vector3<f64>,
+    /// The tool's point touching the surface, mm.
+    pub contact: Vector3<f64>,
+    /// λ: how far C was moved along n from C₀, mm.
+    pub lift_mm: f64,
+    /// Rim angle φ ∈ [0, π] of the touching rim point (π + 1 when the rim's edge
+    /// touches the pad's face; 0 for the ball).
+    pub rim_angle: f64,
+}
+
+/// Why the contact solver gave up.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NoTouch {
+    /// Last λ tried, mm.
+    pub lift_mm: f64,
+    /// Gap left there, mm.
+    pub gap_mm: f64,
+}
+
+/// Gap of a meridian-frame point to the profile.
+#[inline]
+fn gap3(p: &BowlProfile, q: &Vector3<f64>) -> f64 {
+    gap(p, (q.x * q.x + q.y * q.y).sqrt(), q.z)
+}
+
+/// The rim circle of a pad: centre, in-plane axis ŵ (in the x–z plane) and radius.
+struct Rim<'a> {
+    profile: &'a BowlProfile,
+    w: Vector3<f64>,
+    rho: f64,
+}
+
+impl Rim<'_> {
+    #[inline]
+    fn at(&self, c: &Vector3<f64>, phi: f64) -> f64 {
+        let (s, co) = arm::math::sin_cos(phi);
+        let q = Vector3::new(
+            c.x + self.rho * co * self.w.x,
+            self.rho * s,
+            c.z + self.rho * co * self.w.z,
+        );
+        gap3(self.profile, &q)
+    }
+
+    /// Local minimum near `phi` by parabolic steps on three points, `(φ, gap)`.
+    fn refine(&self, c: &Vector3<f64>, mut phi: f64) -> (f64, f64) {
+        let mut h = 0.05;
+        let mut f0 = self.at(c, phi);
+        for _ in 0..40 {
+            let fm = self.at(c, phi - h);
+            let fp = self.at(c, phi + h);
+            let curv = fp + fm - 2.0 * f0;
+            let step = if curv > 1e-300 {
+                (0.5 * h * (fm - fp) / curv).clamp(-2.0 * h, 2.0 * h)
+            } else if fp < fm {
+                h
+            } else {
+                -h
+            };
+            let cand = phi + step;
+            let fc = self.at(c, cand);
+            if fc <= f0 {
+                phi = cand;
+                f0 = fc;
+                h = (step.abs() * 0.5).clamp(1e-8, 0.05);
+            } else {
+                h *= 0.25;
+            }
+            if h <= 1e-7 || (fc <= f0 && step.abs() < 1e-7) {
+                break;
+            }
+        }
+        let phi = phi.rem_euclid(std::f64::consts::TAU);
+        let phi = if phi > std::f64::consts::PI {
+            std::f64::consts::TAU - phi
+        } else {
+            phi
+        };
+        (phi, f0)
+    }
+
+    /// Least gap over the scan points alone (each an exact gap value).
+    fn scan_min(&self, c: &Vector3<f64>) -> f64 {
+        (0..=RIM_SCAN)
+            .map(|i| self.at(c, std::f64::consts::PI * i as f64 / RIM_SCAN as f64))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Global minimum over φ ∈ [0, π]: scan, then refine the best sample.
+    fn global(&self, c: &Vector3<f64>) -> (f64, f64) {
+        let mut best = (0.0, f64::INFINITY);
+        for i in 0..=RIM_SCAN {
+            let phi = std::f64::consts::PI * i as f64 / RIM_SCAN as f64;
+            let g = self.at(c, phi);
+            if g < best.1 {
+                best = (phi, g);
+            }
+        }
+        self.refine(c, best.0)
+    }
+}
+
+/// Exact signed distance from the rim's inside edge point `(R, 0, H)` to the pad disc.
+#[inline]
+fn edge_gap(profile: &BowlProfile, c: &Vector3<f64>, u: &Vector3<f64>, rho: f64) -> f64 {
+    let k = Vector3::new(profile.rim_radius(), 0.0, profile.depth());
+    let d = k - c;
+    let delta = d.dot(u);
+    let w = (d - u * delta).norm();
+    if w <= rho {
+        delta
+    } else {
+        delta.hypot(w - rho)
+    }
+}
+
+/// Solves the touching tool point for the surface point `at` (meridian frame) and the
+/// tool orientation `rotation` (meridian frame, `u = R·x̂`).
+///
+/// `warm` = (λ, φ) of a neighbouring solution restricts the rim search to the local
+/// minimum near φ (the caller guarantees that the touching rim point does not jump
+/// between the two, see [`crate::trajectory`]); without it the rim is searched globally.
+pub fn touch(
+    profile: &BowlProfile,
+    at: &PathPoint,
+    rotation: &Matrix3<f64>,
+    shape: ContactShape,
+    warm: Option<(f64, f64)>,
+) -> Result<Touch, NoTouch> {
+    let s = Vector3::new(at.r, 0.0, at.z);
+    let n = Vector3::new(at.normal_r, 0.0, at.normal_z);
+    let rho = match shape {
+        ContactShape::Ball { radius_mm } => {
+            return Ok(Touch {
+                tcp: s + n * radius_mm,
+                contact: s,
+                lift_mm: radius_mm,
+                rim_angle: 0.0,
+            });
+        }
+        ContactShape::Pad { radius_mm } => radius_mm,
+    };
+    let u: Vector3<f64> = rotation.column(0).into_owned();
+    let m = -n;
+    let p = m - u * m.dot(&u);
+    let c0 = s - p * (rho / p.norm().max(FLUSH_SIN));
+    let rim = Rim {
+        profile,
+        w: rotation.column(2).into_owned(),
+        rho,
+    };
+    let evaluate = |lift: f64, phi_hint: Option<f64>| -> (f64, f64) {
+        let c = c0 + n * lift;
+        let (phi, g) = match phi_hint {
+            Some(phi) => rim.refine(&c, phi),
+            None => rim.global(&c),
+        };
+        let e = edge_gap(profile, &c, &u, rho);
+        // The rim point nearest the edge: where a narrow dip of the rim circle into
+        // the rim's wood, too narrow for the scan, would be.
+        let k = Vector3::new(profile.rim_radius(), 0.0, profile.depth());
+        let d = k - c;
+        let inplane = d - u * d.dot(&u);
+        let q_gap = if inplane.norm() > 1e-12 {
+            gap3(profile, &(c + inplane * (rho / inplane.norm())))
+        } else {
+            f64::INFINITY
+        };
+        if e <= g && e <= q_gap {
+            (std::f64::consts::PI + 1.0, e)
+        } else if q_gap < g {
+            let w = rim.w;
+            let (sn, co) = (inplane.y / inplane.norm(), inplane.dot(&w) / inplane.norm());
+            (sn.abs().atan2(co), q_gap)
+        } else {
+            (phi, g)
+        }
+    };
+    let hint = |phi: f64| {
+        if phi <= std::f64::consts::PI {
+            Some(phi)
+        } else {
+            None
+        }
+    };
+    let (mut l0, phi_w) = warm.unwrap_or((0.0, f64::NAN));
+    let mut phi = if phi_w.is_nan() { None } else { hint(phi_w) };
+    let (mut a0, mut g0) = evaluate(l0, phi);
+    phi = hint(a0).or(phi);
+    let mut l1 = l0 - g0;
+    let (mut a1, mut g1) = evaluate(l1, phi);
+    // Bracket [lo, hi] with g(lo) < 0 < g(hi) once found; secant inside it.
+    let mut lo: Option<(f64, f64)> = None;
+    let mut hi: Option<(f64, f64)> = None;
+    for _ in 0..60 {
+        for (l, g) in [(l0, g0), (l1, g1)] {
+            if g < 0.0 && lo.is_none_or(|(x, _)| l > x) {
+                lo = Some((l, g));
+            }
+            if g > 0.0 && hi.is_none_or(|(x, _)| l < x) {
+                hi = Some((l, g));
+            }
+        }
+        if (l1 - l0).abs() < LIFT_TOLERANCE_MM || g1 == 0.0 {
+            let c = c0 + n * l1;
+            // A warm (local) rim search may miss a rim point dipping lower elsewhere:
+            // verify on the global scan and re-solve globally if one does.
+            if warm.is_some() && rim.scan_min(&c) < -LIFT_TOLERANCE_MM {
+                return touch(profile, at, rotation, shape, None);
+            }
+            let contact = if a1 > std::f64::consts::PI {
+                let k = Vector3::new(profile.rim_radius(), 0.0, profile.depth());
+                k - u * (k - c).dot(&u)
+            } else {
+                let (sn, co) = a1.sin_cos();
+                c + (rim.w * co + Vector3::y() * sn) * rho
+            };
+            return Ok(Touch {
+                tcp: c,
+                contact,
+                lift_mm: l1,
+                rim_angle: a1,
+            });
+        }
+        let mut next = if (g1 - g0).abs() > 1e-300 {
+            l1 - g1 * (l1 - l0) / (g1 - g0)
+        } else {
+            l1 - g1
+        };
+        if let (Some((xl, _)), Some((xh, _))) = (lo, hi) {
+            if !(next > xl.min(xh) && next < xl.max(xh)) {
+                next = 0.5 * (xl + xh);
+            }
+        }
+        l0 = l1;
+        g0 = g1;
+        a0 = a1;
+        l1 = next;
+        phi = hint(a0).or(phi);
+        (a1, g1) = evaluate(l1, phi);
+    }
+    Err(NoTouch {
+        lift_mm: l1,
+        gap_mm: g1,
+    })
+}
+
+/// The pad's (or ball's) minimum gap to `profile` for a tool at `tcp` with in-plane
+/// unit axes `e1`, `e2` (bowl frame, mm): `rim_points` samples on the pad rim plus
+/// the pad centre; for a ball, the gap of its centre minus its radius. Returns
+/// (gap, the sampled point with the least gap).
+pub fn tool_contact_gap(
+    profile: &BowlProfile,
+    shape: ContactShape,
+    tcp: &Vector3<f64>,
+    e1: &Vector3<f64>,
+    e2: &Vector3<f64>,
+    rim_points: usize,
+) -> (f64, Vector3<f64>) {
+    match shape {
+        ContactShape::Ball { radius_mm } => (gap3(profile, tcp) - radius_mm, *tcp),
+        ContactShape::Pad { radius_mm } => {
+            let mut best = (gap3(profile, tcp), *tcp);
+            for i in 0..rim_points {
+                let a = std::f64::consts::TAU * i as f64 / rim_points as f64;
+                let (s, c) = arm::math::sin_cos(a);
+                let q = tcp + (e1 * c + e2 * s) * radius_mm;
+                let g = gap3(profile, &q);
+                if g < best.0 {
+                    best = (g, q);
+                }
+            }
+            best
+        }
+    }
+}
+
+/// Exact minimum signed distance (via [`BowlProfile::closest`]) of a pad at `pose`
+/// (tool pose in the bowl frame, pad normal = pose x axis) to the profile: the rim
+/// sampled at `rim_points` points and refined, for tests and reports.
+pub fn pad_signed_distance(
+    profile: &BowlProfile,
+    pose: &Pose,
+    radius_mm: f64,
+    rim_points: usize,
+) -> f64 {
+    let r = pose.rotation.to_rotation_matrix();
+    let (e1, e2): (Vector3<f64>, Vector3<f64>) =
+        (r.matrix().column(1).into(), r.matrix().column(2).into());
+    let c = pose.translation.vector;
+    let sd = |phi: f64| {
+        let (s, co) = phi.sin_cos();
+        let q = c + (e1 * co + e2 * s) * radius_mm;
+        profile.closest(q.x.hypot(q.y), q.z).signed_distance
+    };
+    let mut best = (0.0, f64::INFINITY);
+    for i in 0..rim_points {
+        let phi = std::f64::consts::TAU * i as f64 / rim_points as f64;
+        let d = sd(phi);
+        if d < best.1 {
+            best = (phi, d);
+        }
+    }
+    // Golden-section refinement around the best sample.
+    let step = std::f64::consts::TAU / rim_points as f64;
+    let (mut a, mut b) = (best.0 - step, best.0 + step);
+    let g = 0.618_033_988_749_895;
+    for _ in 0..60 {
+        let (x1, x2) = (b - g * (b - a), a + g * (b - a));
+        if sd(x1) < sd(x2) { b = x2 } else { a = x1 }
+    }
+    let mut min = best
+        .1
+        .min(sd(0.5 * (a + b)))
+        .min(profile.closest(c.x.hypot(c.y), c.z).signed_distance);
+    // The rim's inside edge against the face (exact point-to-disc distance).
+    let u: Vector3<f64> = r.matrix().column(0).into();
+    let az = c.y.atan2(c.x);
+    let k = Vector3::new(
+        profile.rim_radius() * az.cos(),
+        profile.rim_radius() * az.sin(),
+        profile.depth(),
+    );
+    let d = k - c;
+    let delta = d.dot(&u);
+    let w = (d - u * delta).norm();
+    if w <= radius_mm {
+        min = min.min(delta);
+    }
+    min
+}

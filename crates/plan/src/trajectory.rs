@@ -1,0 +1,1083 @@
+//! Building a plan (algorithm): segments → 500 Hz samples → checks.
+//!
+//! Timeline of one radial pass (Trajectory 2; defaults in brackets):
+//! hold at ready until `leave_ready_s` [18 s] → joint-space quintic to the
+//! pre-approach pose (`approach_height_mm` [60 mm] above the first contact, wrist
+//! already at the sanding orientation; duration from the joint speed and
+//! acceleration limits) → straight line down to first contact at the inside edge of
+//! the rim at `contact_start_s` [25 s] → along the surface to the centre (half-way,
+//! [35 s]) → the exact time reverse back to the rim at `contact_end_s` [45 s] →
+//! straight line up → joint-space quintic back to ready (`return_s` [8 s] after the
+//! last contact, [53 s]) → hold `final_hold_s` [2 s].
+//!
+//! Along the surface the planned contact location moves by arc length `s` with
+//! quintic rest-to-rest blends between *stops*: the start, the centre, and every
+//! point where the touching point of the pad jumps from one part of its rim to
+//! another (world mode: where the wall's slope passes the pad's tilt; Trajectory 1:
+//! over the rim's edge). There S_p's path has a corner, so the planner stops there
+//! to keep the velocity continuous; stops are found on a 1 mm grid of `s` and
+//! located by bisection to 1e-4 mm. Segment durations are ∝ √Δs (equal peak
+//! accelerations).
+//!
+//! Everything in the meridian frame of [`crate::contact`] is mapped to the world by
+//! `world = O_bowl + Rz(ψ)·p`, ψ the azimuth of the contact location (0 for radial
+//! passes: the indexing chuck turns the bowl, the arm repeats the same pass).
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+use arm::{
+    AnalyticIk, IkError, JointVector, Label, SerialArm, Stance, WorldCoordinates,
+    forward_kinematics,
+};
+use cell::BowlProfile;
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use crate::check::{self, fail};
+use crate::contact::{Touch, touch};
+use crate::error::{CheckKind, PlanError};
+use crate::layout::Cell;
+use crate::request::{OrientationMode, PlanRequest, TrajectoryKind};
+use crate::samples::{Event, Motion, Plan, Sample};
+use crate::surface::{PathPiece, SurfacePath, flatless_profile};
+use crate::timing::{quintic, quintic_duration};
+
+/// Knot spacing of the stop search along the path, mm.
+const STOP_GRID_MM: f64 = 1.0;
+/// Cartesian speed used to size straight-line moves, mm/s (assumption; the joint
+/// checks validate the result).
+const LINE_SPEED_MM_S: f64 = 100.0;
+/// Cartesian acceleration used to size straight-line moves, mm/s².
+const LINE_ACCELERATION_MM_S2: f64 = 300.0;
+
+/// Tool orientation in the meridian frame for a surface point of slope `slope_rad`:
+/// `Ry(β)` with `β = π/2 − θ` (world mode) or `π/2 − θ − slope` (normal mode).
+pub fn pitch_for(mode: OrientationMode, contact_angle_rad: f64, slope_rad: f64) -> f64 {
+    match mode {
+        OrientationMode::World => FRAC_PI_2 - contact_angle_rad,
+        OrientationMode::Normal => FRAC_PI_2 - contact_angle_rad - slope_rad,
+    }
+}
+
+/// `Ry(β)` as a matrix.
+fn ry(beta: f64) -> Matrix3<f64> {
+    *Rotation3::from_axis_angle(&Vector3::y_axis(), beta).matrix()
+}
+
+/// `Rz(ψ)` as a matrix.
+fn rz(psi: f64) -> Matrix3<f64> {
+    *Rotation3::from_axis_angle(&Vector3::z_axis(), psi).matrix()
+}
+
+/// What a contact piece's parameter moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum PieceKind {
+    /// The planned contact location moves along the surface path; the parameter is
+    /// its arc length s, mm.
+    Surface,
+    /// The contact stays on the rim's inside edge while the normal used for placing
+    /// the pad sweeps the edge's normal cone; the parameter is the normal's angle from
+    /// the vertical, rad (0 → π/2). In world mode this slides the pad's face over the
+    /// edge; in normal mode it rolls the pad over it.
+    EdgePivot,
+}
+
+/// One stop-to-stop piece of the contact motion with its S_p path-length table.
+struct Piece {
+    kind: PieceKind,
+    /// Parameter at the table nodes (increasing).
+    param: Vec<f64>,
+    /// Cumulative length of the S_p path at the nodes, mm.
+    length: Vec<f64>,
+}
+
+impl Piece {
+    fn total(&self) -> f64 {
+        self.length.last().copied().unwrap_or(0.0)
+    }
+
+    /// Parameter at S_p path length `l` (linear in the dense table).
+    fn param_at(&self, l: f64) -> f64 {
+        let i = match self.length.binary_search_by(|v| v.total_cmp(&l)) {
+            Ok(i) => return self.param[i],
+            Err(i) => i.clamp(1, self.length.len() - 1),
+        };
+        let (l0, l1) = (self.length[i - 1], self.length[i]);
+        let x = if l1 > l0 {
+            ((l - l0) / (l1 - l0)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        self.param[i - 1] + (self.param[i] - self.param[i - 1]) * x
+    }
+}
+
+/// Table spacing of surface pieces, mm of path, and of the edge pivot, rad.
+const TABLE_STEP_MM: f64 = 0.5;
+const TABLE_STEP_RAD: f64 = 0.002;
+/// A surface point counts as touched by the pad's designated rim point when the lift
+/// needed there is below this, mm.
+const TOUCHED_LIFT_MM: f64 = 1e-5;
+/// A turn of S_p's path sharper than this between table nodes is a corner, rad (3°).
+const CORNER_ANGLE: f64 = 0.052;
+
+/// The contact part of a pass: its pieces, their S_p-length tables and time law.
+///
+/// With the orientation fixed in the world, a flat pad sliding down a concave wall
+/// bridges the stretch where the wall's slope passes the pad's tilt: there no surface
+/// point is touched by the rim point the pad is placed with (the lift needed is
+/// positive), and the pad jumps from touching with its upper rim point to touching
+/// with its lower one while S_p sits at the bridging pose. Such interior stretches are
+/// skipped (they would make S_p double back), and the planner stops at the corner.
+struct ContactPath {
+    path: SurfacePath,
+    mode: OrientationMode,
+    theta: f64,
+    shape: crate::tool::ContactShape,
+    pieces: Vec<Piece>,
+    durations: Vec<f64>,
+}
+
+impl ContactPath {
+    fn point(&self, kind: PieceKind, p: f64) -> (crate::surface::PathPoint, f64) {
+        match kind {
+            PieceKind::Surface => {
+                let at = self.path.point(p);
+                (at, at.slope_rad())
+            }
+            PieceKind::EdgePivot => {
+                let prof = self.path.profile();
+                (
+                    crate::surface::PathPoint {
+                        r: prof.rim_radius(),
+                        z: prof.depth(),
+                        normal_r: -p.sin(),
+                        normal_z: p.cos(),
+                        piece: PathPiece::RimTop,
+                    },
+                    p,
+                )
+            }
+        }
+    }
+
+    fn pitch(&self, kind: PieceKind, p: f64) -> f64 {
+        pitch_for(self.mode, self.theta, self.point(kind, p).1)
+    }
+
+    fn solve(
+        &self,
+        kind: PieceKind,
+        p: f64,
+        warm: Option<(f64, f64)>,
+    ) -> Result<Touch, (f64, f64)> {
+        if kind == PieceKind::EdgePivot && self.mode == OrientationMode::World {
+            // Fixed orientation: the pad's face slides over the edge along the straight
+            // line from its pose on the rim top to its pose on the wall (both in the pad
+            // plane through the edge point K), lifted along −u wherever the pad would
+            // cut the rim's top beside K (the edge is a circle, the pad is flat).
+            let edge = self.path.wall_start_mm();
+            let a = self.solve(PieceKind::Surface, edge - 1e-9, None)?;
+            let b = self.solve(PieceKind::Surface, edge, None)?;
+            let x = (p / FRAC_PI_2).clamp(0.0, 1.0);
+            let line = a.tcp + (b.tcp - a.tcp) * x;
+            let r = ry(pitch_for(self.mode, self.theta, 0.0));
+            let u: Vector3<f64> = r.column(0).into_owned();
+            let at = crate::surface::PathPoint {
+                r: line.x,
+                z: line.z,
+                normal_r: -u.x,
+                normal_z: -u.z,
+                piece: PathPiece::RimTop,
+            };
+            return touch(self.path.profile(), &at, &r, self.shape, warm)
+                .map_err(|e| (p, e.gap_mm));
+        }
+        let (at, slope) = self.point(kind, p);
+        let r = ry(pitch_for(self.mode, self.theta, slope));
+        touch(self.path.profile(), &at, &r, self.shape, warm).map_err(|e| (p, e.gap_mm))
+    }
+
+    fn table(&self, kind: PieceKind, p0: f64, p1: f64) -> Result<Piece, (f64, f64)> {
+        let step = if kind == PieceKind::Surface {
+            TABLE_STEP_MM
+        } else {
+            TABLE_STEP_RAD
+        };
+        let n = ((p1 - p0).abs() / step).ceil().max(8.0) as usize;
+        let mut param = Vec::with_capacity(n + 1);
+        let mut length = Vec::with_capacity(n + 1);
+        let mut prev: Option<Vector3<f64>> = None;
+        let mut warm = None;
+        let mut acc = 0.0;
+        for i in 0..=n {
+            let p = p0 + (p1 - p0) * i as f64 / n as f64;
+            let t = self.solve(kind, p, warm)?;
+            warm = Some((t.lift_mm, t.rim_angle));
+            let c = t.tcp;
+            if let Some(q) = prev {
+                acc += (c - q).norm();
+            }
+            prev = Some(c);
+            param.push(p);
+            length.push(acc);
+        }
+        Ok(Piece {
+            kind,
+            param,
+            length,
+        })
+    }
+
+    /// Splits `[p0, p1]` where S_p's path turns by more than [`CORNER_ANGLE`] between
+    /// table nodes (the touching point jumps between rim points or between the rim and
+    /// the edge), the corner located by bisection to 1e-9 of the parameter, so the
+    /// motion stops there.
+    fn split_at_corners(
+        &self,
+        kind: PieceKind,
+        p0: f64,
+        p1: f64,
+    ) -> Result<Vec<(f64, f64)>, (f64, f64)> {
+        let step = if kind == PieceKind::Surface {
+            TABLE_STEP_MM
+        } else {
+            TABLE_STEP_RAD
+        };
+        let n = ((p1 - p0).abs() / step).ceil().max(8.0) as usize;
+        let at = |p: f64| self.solve(kind, p, None).map(|t| t.tcp);
+        let ps: Vec<f64> = (0..=n)
+            .map(|i| p0 + (p1 - p0) * i as f64 / n as f64)
+            .collect();
+        let cs: Vec<Vector3<f64>> = ps.iter().map(|&p| at(p)).collect::<Result<_, _>>()?;
+        let mut cuts = Vec::new();
+        let mut last_dir: Option<(Vector3<f64>, usize)> = None;
+        for i in 1..=n {
+            let d = cs[i] - cs[i - 1];
+            if d.norm() < 1e-9 {
+                continue;
+            }
+            if let Some((prev, j)) = last_dir {
+                if prev.angle(&d) > CORNER_ANGLE {
+                    // The corner lies in [ps[j], ps[i]]: bisect on "still heading along prev".
+                    let (mut lo, mut hi) = (ps[j], ps[i]);
+                    let c_lo0 = cs[j];
+                    for _ in 0..60 {
+                        let mid = 0.5 * (lo + hi);
+                        let cm = at(mid)?;
+                        let v = cm - c_lo0;
+                        if v.norm() < 1e-12 || prev.angle(&v) < 1e-3 {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                        if hi - lo < 1e-9 {
+                            break;
+                        }
+                    }
+                    cuts.push(0.5 * (lo + hi));
+                }
+            }
+            last_dir = Some((d, i - 1));
+        }
+        let mut out = Vec::new();
+        let mut a = p0;
+        for c in cuts {
+            if c - a > 1e-6 && p1 - c > 1e-6 {
+                out.push((a, c));
+                a = c;
+            }
+        }
+        out.push((a, p1));
+        Ok(out)
+    }
+
+    /// Surface stretches of `[s0, s1]` whose points are touched (interior bridged
+    /// stretches removed, located by bisection to 1e-4 mm).
+    fn touched_runs(&self, s0: f64, s1: f64) -> Result<Vec<(f64, f64)>, (f64, f64)> {
+        let n = ((s1 - s0) / STOP_GRID_MM).ceil().max(2.0) as usize;
+        let touched = |s: f64| {
+            self.solve(PieceKind::Surface, s, None)
+                .map(|t| t.lift_mm.abs() < TOUCHED_LIFT_MM)
+        };
+        let grid: Vec<f64> = (0..=n)
+            .map(|i| s0 + (s1 - s0) * i as f64 / n as f64)
+            .collect();
+        let flags: Vec<bool> = grid.iter().map(|&s| touched(s)).collect::<Result<_, _>>()?;
+        if !flags.iter().any(|f| *f) {
+            return Ok(vec![(s0, s1)]);
+        }
+        let edge = |a: f64, b: f64, a_touched: bool| -> Result<f64, (f64, f64)> {
+            let (mut lo, mut hi) = (a, b);
+            while hi - lo > 1e-4 {
+                let mid = 0.5 * (lo + hi);
+                if touched(mid)? == a_touched {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
+            }
+            Ok(if a_touched { lo } else { hi })
+        };
+        let mut runs = Vec::new();
+        let mut start = Some(s0);
+        for i in 1..=n {
+            match (flags[i - 1], flags[i]) {
+                (true, false) => {
+                    let e = edge(grid[i - 1], grid[i], true)?;
+                    if let Some(st) = start.take() {
+                        runs.push((st, e));
+                    }
+                }
+                (false, true) => start = Some(edge(grid[i - 1], grid[i], false)?),
+                _ => {}
+            }
+        }
+        match start {
+            Some(st) => runs.push((st, s1)),
+            // Bridged up to the end: keep the end piece (nothing after it to jump to).
+            None => {
+                if let Some(last) = runs.last_mut() {
+                    last.1 = s1;
+                }
+            }
+        }
+        if !flags[0] {
+            runs[0].0 = s0;
+        }
+        Ok(runs)
+    }
+
+    fn new(
+        path: SurfacePath,
+        mode: OrientationMode,
+        theta: f64,
+        shape: crate::tool::ContactShape,
+        duration_s: f64,
+    ) -> Result<ContactPath, (f64, f64)> {
+        let mut cp = ContactPath {
+            path,
+            mode,
+            theta,
+            shape,
+            pieces: Vec::new(),
+            durations: Vec::new(),
+        };
+        let length = cp.path.length_mm();
+        let edge = cp.path.wall_start_mm();
+        let mut spans: Vec<(PieceKind, f64, f64)> = Vec::new();
+        if edge > 0.0 {
+            // The rim top ends just before the edge: at s = edge the path is on the wall.
+            spans.push((PieceKind::Surface, 0.0, edge - 1e-9));
+            spans.push((PieceKind::EdgePivot, 0.0, FRAC_PI_2));
+        }
+        for (a, b) in cp.touched_runs(edge, length)? {
+            spans.push((PieceKind::Surface, a, b));
+        }
+        for (kind, a, b) in spans {
+            for (a, b) in cp.split_at_corners(kind, a, b)? {
+                let piece = cp.table(kind, a, b)?;
+                if piece.total() > 1e-6 {
+                    cp.pieces.push(piece);
+                }
+            }
+        }
+        let weights: Vec<f64> = cp.pieces.iter().map(|p| p.total().sqrt()).collect();
+        let total: f64 = weights.iter().sum();
+        cp.durations = weights.iter().map(|w| duration_s * w / total).collect();
+        Ok(cp)
+    }
+
+    /// Total S_p path length, mm.
+    fn total_length(&self) -> f64 {
+        self.pieces.iter().map(|p| p.total()).sum()
+    }
+
+    /// (piece index, parameter, S_p path length from the start) at time `t`.
+    fn at_time(&self, t: f64) -> (usize, f64, f64) {
+        let mut t0 = 0.0;
+        let mut l0 = 0.0;
+        let last = self.pieces.len() - 1;
+        for (k, (piece, d)) in self.pieces.iter().zip(&self.durations).enumerate() {
+            if t <= t0 + d || k == last {
+                let (sig, _, _) = quintic((t - t0) / d);
+                let l = piece.total() * sig;
+                return (k, piece.param_at(l), l0 + l);
+            }
+            t0 += d;
+            l0 += piece.total();
+        }
+        unreachable!("pieces is not empty")
+    }
+}
+
+/// Sequential sample builder: owns the arm, the IK and the previous joints.
+struct Builder<'a> {
+    cell: &'a Cell,
+    arm: SerialArm,
+    ik: AnalyticIk,
+    stance: Stance,
+    dt: f64,
+    origin: Vector3<f64>,
+    samples: Vec<Sample>,
+    q: JointVector,
+}
+
+impl Builder<'_> {
+    fn time(&self) -> f64 {
+        self.samples.len() as f64 * self.dt
+    }
+
+    fn push_joints(&mut self, q: JointVector, motion: Motion, event: Option<Event>) {
+        let pose = forward_kinematics(&self.arm, &q);
+        let w = WorldCoordinates::from_pose(&pose);
+        self.samples.push(Sample {
+            time_s: self.time(),
+            sp_mm: Vector3::new(w.x, w.y, w.z),
+            yaw_pitch_roll: [w.yaw, w.pitch, w.roll],
+            contact_mm: None,
+            joints_rad: q,
+            expected_contact: false,
+            event,
+            azimuth_rad: None,
+            motion,
+            mirror_of: None,
+        });
+        self.q = q;
+    }
+
+    /// Holds the current joints until sample index `end` (exclusive).
+    fn hold_until(&mut self, end: usize, event: Option<Event>) {
+        if self.samples.len() < end {
+            self.push_joints(self.q, Motion::Hold, event);
+        }
+        while self.samples.len() < end {
+            let mut s = *self.samples.last().expect("a sample was just pushed");
+            s.time_s = self.time();
+            s.event = None;
+            self.samples.push(s);
+        }
+    }
+
+    /// Joint-space quintic from the current joints to `target`, `n` samples; the last
+    /// sample is exactly `target`.
+    fn joint_move(
+        &mut self,
+        target: JointVector,
+        n: usize,
+        first_event: Option<Event>,
+        last_event: Option<Event>,
+    ) {
+        let start = self.q;
+        for k in 1..=n {
+            let (sig, _, _) = quintic(k as f64 / n as f64);
+            let q = start + (target - start) * sig;
+            let ev = if k == 1 {
+                first_event
+            } else if k == n {
+                last_event
+            } else {
+                None
+            };
+            self.push_joints(q, Motion::JointSpace, ev);
+        }
+    }
+
+    /// Solves and pushes a Cartesian sample given in the world.
+    #[allow(clippy::too_many_arguments)]
+    fn push_cartesian(
+        &mut self,
+        sp: Vector3<f64>,
+        yaw: f64,
+        pitch: f64,
+        contact: Option<Vector3<f64>>,
+        azimuth: Option<f64>,
+        event: Option<Event>,
+    ) -> Result<(), PlanError> {
+        let w = WorldCoordinates {
+            x: sp.x,
+            y: sp.y,
+            z: sp.z,
+            yaw: arm::math::wrap_angle(yaw),
+            pitch,
+            roll: 0.0,
+        };
+        let time = self.time();
+        let sol = self
+            .ik
+            .solve(&self.arm, &w.to_pose(), self.stance, &self.q)
+            .map_err(|e| {
+                let q = self.q;
+                let prev = [Sample {
+                    joints_rad: q,
+                    time_s: time,
+                    ..*self.samples.last().expect("IK follows a sample")
+                }];
+                with_sigma(ik_failure(e, time, w, azimuth), &self.arm, &prev)
+            })?;
+        self.samples.push(Sample {
+            time_s: time,
+            sp_mm: sp,
+            yaw_pitch_roll: [w.yaw, w.pitch, 0.0],
+            contact_mm: contact,
+            joints_rad: sol.joints_rad,
+            expected_contact: contact.is_some(),
+            event,
+            azimuth_rad: azimuth,
+            motion: Motion::Cartesian,
+            mirror_of: None,
+        });
+        self.q = sol.joints_rad;
+        Ok(())
+    }
+
+    /// World point of a meridian-frame point at azimuth ψ.
+    fn world(&self, p: &Vector3<f64>, psi: f64) -> Vector3<f64> {
+        self.origin + rz(psi) * p
+    }
+
+    /// Straight line (quintic) from the current S_p to `to` at fixed orientation.
+    fn line(
+        &mut self,
+        to: Vector3<f64>,
+        yaw: f64,
+        pitch: f64,
+        n: usize,
+        last_event: Option<Event>,
+    ) -> Result<(), PlanError> {
+        let from = self.samples.last().map(|s| s.sp_mm).unwrap_or(to);
+        for k in 1..=n {
+            let (sig, _, _) = quintic(k as f64 / n as f64);
+            let ev = if k == n { last_event } else { None };
+            self.push_cartesian(from + (to - from) * sig, yaw, pitch, None, None, ev)?;
+        }
+        Ok(())
+    }
+
+    /// Trajectory 1's circular approach (or, `reverse`, departure) in the meridian
+    /// plane at ψ = 0: centre `c − (r, 0, 0)`, from its top point down to `c`.
+    #[allow(clippy::too_many_arguments)]
+    fn arc(
+        &mut self,
+        c: Vector3<f64>,
+        radius: f64,
+        pitch: f64,
+        n: usize,
+        reverse: bool,
+        last_event: Option<Event>,
+    ) -> Result<(), PlanError> {
+        let centre = c - Vector3::new(radius, 0.0, 0.0);
+        for k in 1..=n {
+            let (sig, _, _) = quintic(k as f64 / n as f64);
+            let alpha = if reverse {
+                FRAC_PI_2 * sig
+            } else {
+                FRAC_PI_2 * (1.0 - sig)
+            };
+            let p = centre + Vector3::new(radius * alpha.cos(), 0.0, radius * alpha.sin());
+            let ev = if k == n { last_event } else { None };
+            let w = self.world(&p, 0.0);
+            self.push_cartesian(w, 0.0, pitch, None, None, ev)?;
+        }
+        Ok(())
+    }
+}
+
+fn ik_failure(e: IkError, time_s: f64, pose: WorldCoordinates, azimuth: Option<f64>) -> PlanError {
+    let (measured, limit, by) = match e {
+        IkError::OutOfReach {
+            distance_mm,
+            min_mm,
+            max_mm,
+        } => {
+            let by = if distance_mm > max_mm {
+                distance_mm - max_mm
+            } else {
+                min_mm - distance_mm
+            };
+            (
+                distance_mm,
+                if distance_mm > max_mm { max_mm } else { min_mm },
+                by,
+            )
+        }
+        IkError::JointLimits { excess, .. } => {
+            let worst = excess.excess_rad.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            (worst, 0.0, worst)
+        }
+        IkError::InvalidInput { value, .. } => (value, 0.0, f64::NAN),
+        IkError::WrongArm => (f64::NAN, f64::NAN, f64::NAN),
+    };
+    fail(
+        CheckKind::InverseKinematics,
+        time_s,
+        pose,
+        azimuth,
+        measured,
+        limit,
+        by,
+        format!("{} ({})", e, e.kind()),
+    )
+}
+
+/// Index of the sample at time `t` on a grid of period `dt`.
+fn index(t: f64, dt: f64) -> usize {
+    (t / dt).round() as usize
+}
+
+/// Plans `request` in `cell` and checks the result (see [`crate::check`]).
+pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
+    let request = request.validated()?;
+    let cell = cell.clone().validated()?;
+    let nominal = cell.profile()?;
+    let lim = request.limits;
+    let tl = request.timeline;
+    let dt = lim.sample_period_s;
+    let arm = cell.arm();
+    let ik = AnalyticIk::new(&arm).map_err(|e| PlanError::Reachability(e.to_string()))?;
+    let theta = request.contact_angle_rad;
+    let trajectory1 = matches!(request.kind, TrajectoryKind::Thesis1);
+    // The surface the plan believes in: Trajectory 1 assumes no flat.
+    let (planning, rim_top) = if trajectory1 {
+        (flatless_profile(&cell.bowl)?, 0.5 * cell.bowl.rim_width)
+    } else {
+        (nominal, 0.0)
+    };
+    let path = SurfacePath::new(planning, rim_top);
+    let has_flat = !trajectory1 && nominal.flat_radius() > 0.0;
+    let flat_start = path.flat_start_mm();
+    let half_pass_s = 0.5 * (tl.contact_end_s - tl.contact_start_s);
+    let (surface_s, spiral_turns) = match request.kind {
+        TrajectoryKind::Spiral { turns } => (turns * tl.spiral_turn_s, Some(turns)),
+        _ => (half_pass_s, None),
+    };
+    let pass = ContactPath::new(
+        path,
+        request.orientation,
+        theta,
+        cell.tool.contact,
+        surface_s,
+    )
+    .map_err(|(s, g)| {
+        PlanError::Check(Box::new(crate::error::CheckFailure {
+            check: CheckKind::ContactSolver,
+            time_s: tl.contact_start_s,
+            pose: WorldCoordinates::from_array([0.0; 6]),
+            azimuth_rad: None,
+            measured: g,
+            limit: 1e-7,
+            by: g.abs(),
+            detail: format!("the pad does not settle on the surface at parameter {s:.4}"),
+            sigma_min: None,
+        }))
+    })?;
+    if pass.pieces.is_empty() {
+        return Err(PlanError::Reachability(
+            "the contact path has no length".into(),
+        ));
+    }
+    let path_len = pass.total_length();
+    // The spiral starts on the far wall (azimuth 0) on an upright arm; hung above the
+    // bowl, it is centred on azimuth 0 so joint 1 (or the wrist) sweeps symmetrically.
+    let psi0 = match (spiral_turns, cell.mounting) {
+        (Some(t), crate::layout::Mounting::Inverted { .. }) => PI - PI * t,
+        _ => 0.0,
+    };
+    let azimuth_of = |l: f64| spiral_turns.map(|t| psi0 + TAU * t * l / path_len);
+
+    let origin = cell.bowl_origin_mm();
+    let mut b = Builder {
+        cell: &cell,
+        arm: arm.clone(),
+        ik,
+        stance: Stance::FREE,
+        dt,
+        origin,
+        samples: Vec::with_capacity(index(
+            tl.contact_end_s + tl.return_s + tl.final_hold_s + 60.0,
+            dt,
+        )),
+        q: *arm.ready_position(),
+    };
+    let _ = b.cell;
+
+    // First contact and the pre-approach pose.
+    let kind0 = pass.pieces[0].kind;
+    let p0 = pass.pieces[0].param[0];
+    let first = pass
+        .solve(kind0, p0, None)
+        .map_err(|(_, g)| PlanError::Reachability(format!("no first contact (gap {g} mm)")))?;
+    let pitch0 = pass.pitch(kind0, p0);
+    let yaw0 = azimuth_of(0.0).unwrap_or(0.0);
+    let first_sp = b.world(&first.tcp, yaw0);
+    let pre_sp = if trajectory1 {
+        b.world(
+            &(first.tcp + Vector3::new(-tl.arc_radius_mm, 0.0, tl.arc_radius_mm)),
+            0.0,
+        )
+    } else {
+        first_sp + Vector3::new(0.0, 0.0, tl.approach_height_mm)
+    };
+    let pre = WorldCoordinates {
+        x: pre_sp.x,
+        y: pre_sp.y,
+        z: pre_sp.z,
+        yaw: arm::math::wrap_angle(yaw0),
+        pitch: pitch0,
+        roll: 0.0,
+    };
+    let ready = *arm.ready_position();
+    let sol = b.ik.solve(&arm, &pre.to_pose(), Stance::FREE, &ready).map_err(|e| {
+        PlanError::Reachability(format!(
+            "the pre-approach pose (x {:.1} y {:.1} z {:.1} mm, pitch {:.3} rad) has no solution: {e}",
+            pre.x, pre.y, pre.z, pre.pitch
+        ))
+    })?;
+    let stance_label: Label = sol.label;
+    b.stance = Stance::exactly(stance_label);
+    let q_pre = sol.joints_rad;
+    let dq = (q_pre - ready).abs().max();
+    let joint_move_s =
+        quintic_duration(dq, lim.joint_speed_rad_s, lim.joint_acceleration_rad_s2, dt);
+    let i_leave = index(tl.leave_ready_s, dt);
+    let i_contact = index(tl.contact_start_s, dt);
+    let n_joint = index(joint_move_s, dt).max(1);
+    let approach_len = if trajectory1 {
+        FRAC_PI_2 * tl.arc_radius_mm
+    } else {
+        tl.approach_height_mm
+    };
+    let line_min_s = quintic_duration(approach_len, LINE_SPEED_MM_S, LINE_ACCELERATION_MM_S2, dt);
+    let n_approach = i_contact as i64 - i_leave as i64 - n_joint as i64;
+    if (n_approach as f64) * dt < line_min_s - 1e-9 {
+        return Err(PlanError::Timeline(format!(
+            "the joint move from ready to the pre-approach pose takes {joint_move_s:.3} s at {} rad/s and the approach {line_min_s:.3} s, \
+             but leave ready ({} s) to first contact ({} s) leaves only {:.3} s",
+            lim.joint_speed_rad_s,
+            tl.leave_ready_s,
+            tl.contact_start_s,
+            tl.contact_start_s - tl.leave_ready_s
+        )));
+    }
+
+    // Hold at ready, joint move, approach.
+    b.hold_until(i_leave + 1, None);
+    if let Some(s) = b.samples.last_mut() {
+        s.event = Some(Event::LeaveReady);
+    }
+    b.joint_move(q_pre, n_joint, None, None);
+    let n_approach = n_approach as usize;
+    if trajectory1 {
+        b.arc(first.tcp, tl.arc_radius_mm, pitch0, n_approach, false, None)?;
+    } else {
+        b.line(first_sp, yaw0, pitch0, n_approach, None)?;
+    }
+    // The approach's last sample is the first contact.
+    if let Some(s) = b.samples.last_mut() {
+        s.contact_mm = Some(b_world(origin, &first.contact, yaw0));
+        s.azimuth_rad = azimuth_of(0.0);
+        s.expected_contact = true;
+        s.event = Some(Event::ContactStart);
+    }
+
+    let passes = match request.kind {
+        TrajectoryKind::Passes(n) => n,
+        _ => 1,
+    };
+    let n_surface = index(surface_s, dt);
+    for p in 0..passes {
+        if p > 0 {
+            // Lift, let the chuck index the bowl by 360°/N, descend.
+            let n_lift = index(tl.index_lift_s, dt).max(1);
+            b.line(pre_sp, 0.0, pitch0, n_lift, None)?;
+            let i_dwell_end = b.samples.len() + index(tl.index_dwell_s, dt);
+            let q = b.q;
+            let mut first_dwell = true;
+            while b.samples.len() < i_dwell_end {
+                let mut s = *b.samples.last().expect("not empty");
+                s.time_s = b.time();
+                s.event = if first_dwell {
+                    Some(Event::Index)
+                } else {
+                    None
+                };
+                s.motion = Motion::Hold;
+                s.joints_rad = q;
+                first_dwell = false;
+                b.samples.push(s);
+            }
+            b.line(first_sp, 0.0, pitch0, n_lift, None)?;
+            if let Some(s) = b.samples.last_mut() {
+                s.contact_mm = Some(b_world(origin, &first.contact, 0.0));
+                s.expected_contact = true;
+            }
+        }
+        // Inbound: rim → centre.
+        let start = b.samples.len() - 1;
+        let mut warm: Option<(f64, f64)> = Some((first.lift_mm, first.rim_angle));
+        let mut seg_prev = 0usize;
+        let mut flat_marked = false;
+        for k in 1..=n_surface {
+            let t = k as f64 * dt;
+            let (seg, param, l) = pass.at_time(t);
+            let kind = pass.pieces[seg].kind;
+            if seg != seg_prev {
+                warm = None;
+                seg_prev = seg;
+            }
+            let touch = match pass.solve(kind, param, warm) {
+                Ok(t) => t,
+                Err((_, g)) => {
+                    let time = b.time();
+                    return Err(fail(
+                        CheckKind::ContactSolver,
+                        time,
+                        b.samples.last().map(|x| x.pose()).unwrap_or(pre),
+                        azimuth_of(l),
+                        g,
+                        1e-7,
+                        g.abs(),
+                        format!("the pad does not settle on the surface at parameter {param:.4}"),
+                    ));
+                }
+            };
+            warm = Some((touch.lift_mm, touch.rim_angle));
+            let psi = azimuth_of(l).unwrap_or(0.0);
+            let mut event = None;
+            if has_flat && !flat_marked && kind == PieceKind::Surface && param >= flat_start {
+                event = Some(Event::FlatReached);
+                flat_marked = true;
+            }
+            if k == n_surface && spiral_turns.is_none() {
+                event = Some(Event::Centre);
+            }
+            let sp = b.world(&touch.tcp, psi);
+            let c = b.world(&touch.contact, psi);
+            let pitch = pass.pitch(kind, param);
+            b.push_cartesian(sp, psi, pitch, Some(c), azimuth_of(l), event)?;
+        }
+        if spiral_turns.is_some() {
+            break;
+        }
+        // Outbound: the exact time reverse of the inbound leg.
+        let end = b.samples.len() - 1;
+        for k in (start..end).rev() {
+            let mut s = b.samples[k];
+            s.time_s = b.time();
+            s.mirror_of = Some(k);
+            s.event = match s.event {
+                Some(Event::FlatReached) => None,
+                Some(Event::ContactStart) => None,
+                e => e,
+            };
+            // The mirror of the first flat sample leaves the flat.
+            if b.samples[k].event == Some(Event::FlatReached) {
+                s.event = Some(Event::FlatLeft);
+            }
+            if s.motion != Motion::Cartesian {
+                s.motion = Motion::Cartesian;
+            }
+            b.q = s.joints_rad;
+            b.samples.push(s);
+        }
+        if let Some(s) = b.samples.last_mut() {
+            s.event = if p + 1 == passes {
+                Some(Event::ContactEnd)
+            } else {
+                None
+            };
+        }
+    }
+    if spiral_turns.is_some() {
+        if let Some(s) = b.samples.last_mut() {
+            s.event = Some(Event::ContactEnd);
+        }
+    }
+
+    // Leave and return to ready.
+    let last = *b.samples.last().expect("not empty");
+    let i_contact_end = b.samples.len() - 1;
+    let i_ready = i_contact_end + index(tl.return_s, dt);
+    let (leave_to, leave_yaw) = if spiral_turns.is_some() {
+        (
+            last.sp_mm + Vector3::new(0.0, 0.0, tl.approach_height_mm),
+            last.yaw_pitch_roll[0],
+        )
+    } else {
+        (pre_sp, 0.0)
+    };
+    let leave_pitch = last.yaw_pitch_roll[1];
+    // Size the return joint move from the joints at the end of the departure
+    // (the departure ends at the pre-approach pose in the same branch: q_pre for a pass).
+    let q_departed = if spiral_turns.is_some() {
+        let w = WorldCoordinates {
+            x: leave_to.x,
+            y: leave_to.y,
+            z: leave_to.z,
+            yaw: arm::math::wrap_angle(leave_yaw),
+            pitch: leave_pitch,
+            roll: 0.0,
+        };
+        b.ik.solve(&arm, &w.to_pose(), b.stance, &last.joints_rad)
+            .map(|s| s.joints_rad)
+            .unwrap_or(last.joints_rad)
+    } else {
+        q_pre
+    };
+    let back_s = quintic_duration(
+        (q_departed - ready).abs().max(),
+        lim.joint_speed_rad_s,
+        lim.joint_acceleration_rad_s2,
+        dt,
+    );
+    let n_back = index(back_s, dt).max(1);
+    let n_depart = i_ready as i64 - i_contact_end as i64 - n_back as i64;
+    let depart_len = if trajectory1 {
+        FRAC_PI_2 * tl.arc_radius_mm
+    } else {
+        tl.approach_height_mm
+    };
+    let depart_min = quintic_duration(depart_len, LINE_SPEED_MM_S, LINE_ACCELERATION_MM_S2, dt);
+    if (n_depart as f64) * dt < depart_min - 1e-9 {
+        return Err(PlanError::Timeline(format!(
+            "leaving the bowl ({depart_min:.3} s) and the joint move back to ready ({back_s:.3} s) do not fit in the return time of {} s",
+            tl.return_s
+        )));
+    }
+    if trajectory1 {
+        b.arc(
+            first.tcp,
+            tl.arc_radius_mm,
+            pitch0,
+            n_depart as usize,
+            true,
+            None,
+        )?;
+    } else {
+        b.line(leave_to, leave_yaw, leave_pitch, n_depart as usize, None)?;
+    }
+    b.joint_move(ready, n_back, None, Some(Event::ReadyReached));
+    let i_end = b.samples.len() + index(tl.final_hold_s, dt);
+    b.hold_until(i_end, None);
+
+    let samples = std::mem::take(&mut b.samples);
+    let report = check::check_all(&cell, &nominal, &arm, &lim, &samples)
+        .map_err(|e| with_sigma(e, &arm, &samples))?;
+    Ok(Plan {
+        samples,
+        sample_period_s: dt,
+        stance: stance_label,
+        report,
+    })
+}
+
+/// Adds σ_min at the failing sample (or the one before an IK failure) to a check failure.
+fn with_sigma(e: PlanError, arm: &SerialArm, samples: &[Sample]) -> PlanError {
+    match e {
+        PlanError::Check(mut c) => {
+            let k = samples
+                .iter()
+                .position(|s| s.time_s >= c.time_s - 1e-9)
+                .unwrap_or(samples.len())
+                .min(samples.len().saturating_sub(1));
+            if let Some(s) = samples.get(k) {
+                let j = arm::jacobian(arm, &s.joints_rad);
+                c.sigma_min = Some(
+                    arm::singularity_measure(&j, arm.characteristic_length_mm()).min_singular_value,
+                );
+            }
+            PlanError::Check(c)
+        }
+        other => other,
+    }
+}
+
+fn b_world(origin: Vector3<f64>, p: &Vector3<f64>, psi: f64) -> Vector3<f64> {
+    origin + rz(psi) * p
+}
+
+/// The profile a trajectory kind plans on (Trajectory 1: the flat-less ellipse).
+pub fn planning_profile(cell: &Cell, kind: TrajectoryKind) -> Result<BowlProfile, PlanError> {
+    if matches!(kind, TrajectoryKind::Thesis1) {
+        flatless_profile(&cell.bowl)
+    } else {
+        cell.profile()
+    }
+}
+
+/// Which path piece a plan's contact location is on at arc length `s` (for tests).
+pub fn piece_at(cell: &Cell, kind: TrajectoryKind, s: f64) -> Result<PathPiece, PlanError> {
+    let rim_top = if matches!(kind, TrajectoryKind::Thesis1) {
+        0.5 * cell.bowl.rim_width
+    } else {
+        0.0
+    };
+    Ok(SurfacePath::new(planning_profile(cell, kind)?, rim_top)
+        .point(s)
+        .piece)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::pad_signed_distance;
+    use cell::BowlDimensions;
+
+    /// Property (normal mode, both trajectories' surfaces): along the contact motion the
+    /// pad's exact signed distance to the planning profile is within ±0.01 mm and the
+    /// angle between u and the inward normal m at the touching point is θ within 0.01°.
+    #[test]
+    fn normal_mode_contact_holds_the_angle_on_the_surface() {
+        let profile = BowlProfile::new(BowlDimensions::NOMINAL).unwrap();
+        for deg in [30.0f64, 45.0, 0.0] {
+            let theta = deg.to_radians();
+            let shape = crate::tool::ContactShape::Pad { radius_mm: 38.0 };
+            let cp = ContactPath::new(
+                SurfacePath::new(profile, 0.0),
+                OrientationMode::Normal,
+                theta,
+                shape,
+                10.0,
+            )
+            .unwrap();
+            let mut checked = 0;
+            for k in 0..=500 {
+                let (seg, p, _) = cp.at_time(10.0 * k as f64 / 500.0);
+                let kind = cp.pieces[seg].kind;
+                let t = cp.solve(kind, p, None).unwrap();
+                let r = ry(cp.pitch(kind, p));
+                let pose = arm::pose::pose_from_parts(&r, t.tcp);
+                let d = pad_signed_distance(&profile, &pose, 38.0, 720);
+                assert!(d.abs() < 0.01, "{deg}° p {p}: {d}");
+                let f = profile.closest(t.contact.x.hypot(t.contact.y), t.contact.z);
+                if deg > 0.0 && t.lift_mm.abs() < 1e-6 && t.contact.z < profile.depth() - 1e-6 {
+                    let u: Vector3<f64> = r.column(0).into_owned();
+                    let m = -Vector3::new(f.normal_r, 0.0, f.normal_z);
+                    let err = (u.angle(&m) - theta).to_degrees().abs();
+                    assert!(err < 0.01, "{deg}° p {p}: {err}°");
+                    checked += 1;
+                }
+            }
+            assert!(deg == 0.0 || checked > 400, "{checked}");
+        }
+    }
+
+    /// Property (world mode): the pad touches with its upper rim point on the steep wall
+    /// and its lower one on the flatter part, and the stretch it bridges in between is
+    /// skipped with a stop (two surface pieces), S_p never doubling back.
+    #[test]
+    fn world_mode_skips_the_bridged_stretch_with_a_stop() {
+        let profile = BowlProfile::new(BowlDimensions::NOMINAL).unwrap();
+        let shape = crate::tool::ContactShape::Pad { radius_mm: 38.0 };
+        let cp = ContactPath::new(
+            SurfacePath::new(profile, 0.0),
+            OrientationMode::World,
+            30f64.to_radians(),
+            shape,
+            10.0,
+        )
+        .unwrap();
+        assert_eq!(cp.pieces.len(), 2);
+        let gap = cp.pieces[1].param[0] - cp.pieces[0].param.last().unwrap();
+        assert!(gap > 10.0, "{gap}");
+    }
+}
