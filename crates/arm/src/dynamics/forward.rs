@@ -59,6 +59,28 @@ pub(crate) fn cholesky_solve(a: &Matrix6<f64>, b: &JointVector) -> Option<JointV
     Some(x)
 }
 
+/// `M(q) [+ M_r]` and the bias `C q̇ [+ g] [+ B q̇ + F_c sgn q̇] − Jᵀ F_ext` from one
+/// shared trigonometry pass; inputs already checked by the caller.
+#[inline]
+fn inertia_and_bias_core(
+    d: &ArmDynamics,
+    q: &JointVector,
+    v: &JointVector,
+    effects: Effects,
+    external: Option<&Wrench>,
+) -> (Matrix6<f64>, JointVector) {
+    let cs = trig(d, q);
+    let mut m = mass_matrix_core(d, &cs);
+    if effects.rotor_inertia {
+        m += d.rotor_matrix;
+    }
+    let mut bias = rnea_core(d, &cs, v, &JointVector::zeros(), effects.gravity, external);
+    if effects.friction {
+        bias += friction_torques(d, v);
+    }
+    (m, bias)
+}
+
 /// Forward dynamics: joint accelerations (rad/s²) under joint torques `tau` (N·m) at user
 /// angles `q` (rad) and speeds `v` (rad/s), the inverse of
 /// [`inverse_dynamics`](crate::dynamics::inverse_dynamics) with the same `effects` and
@@ -78,15 +100,7 @@ pub fn forward_dynamics(
     if let Some(w) = external {
         w.check_finite()?;
     }
-    let cs = trig(d, q);
-    let mut m = mass_matrix_core(d, &cs);
-    if effects.rotor_inertia {
-        m += d.rotor_matrix;
-    }
-    let mut bias = rnea_core(d, &cs, v, &JointVector::zeros(), effects.gravity, external);
-    if effects.friction {
-        bias += friction_torques(d, v);
-    }
+    let (m, bias) = inertia_and_bias_core(d, q, v, effects, external);
     let acc = cholesky_solve(&m, &(tau - bias)).ok_or_else(|| DynamicsError::Singular {
         what: "joint-space inertia",
         detail: "not positive definite (a chain with massless links?)".into(),
@@ -149,15 +163,7 @@ pub fn inertia_and_bias(
     if let Some(w) = external {
         w.check_finite()?;
     }
-    let cs = trig(d, q);
-    let mut m = mass_matrix_core(d, &cs);
-    if effects.rotor_inertia {
-        m += d.rotor_matrix;
-    }
-    let mut bias = rnea_core(d, &cs, v, &JointVector::zeros(), effects.gravity, external);
-    if effects.friction {
-        bias += friction_torques(d, v);
-    }
+    let (m, bias) = inertia_and_bias_core(d, q, v, effects, external);
     if all_finite(m.as_slice()) && all_finite(bias.as_slice()) {
         Ok((m, bias))
     } else {
