@@ -143,3 +143,22 @@ impl<S: FnMut(f64, &Frame) -> Wrench> Clock for FakeRig<S> {
         }
     }
 }
+
+/// One force law of each kind with gains of the thesis's order (FO τ = 2.45 s, BW
+/// f_p = 12.6, PI, FOPI), for tests that must hold for every law.
+pub fn one_of_each_law() -> [crate::ForceLaw; 4] {
+    use crate::ForceLaw;
+    [
+        ForceLaw::Fo { tau_s: 2.45 },
+        ForceLaw::bw(12.6),
+        ForceLaw::Pi {
+            kp_f: 0.3,
+            ki_f: 0.6,
+        },
+        ForceLaw::Fopi {
+            kp_f: 0.3,
+            ki_f: 0.8,
+            tau_s: 2.45,
+        },
+    ]
+}

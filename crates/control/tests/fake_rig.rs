@@ -4,7 +4,7 @@
 use arm::model::Frame;
 use arm::motor::{joints_from_pulses, motor_pulses};
 use arm::{IkError, JointVector, SerialArm, forward_kinematics};
-use control::testing::FakeRig;
+use control::testing::{self, FakeRig};
 use control::{
     Controller, ControllerSettings, ForceLaw, ForceLoopActivation, ForceSetpoint, Reference,
     SafeStopPhase, Status, Stop, StopReason, TickReport, WrenchComponent,
@@ -76,19 +76,7 @@ fn zero_force_error_keeps_p_o_on_s_p() {
     // Protects Eq. 3.6b's link: when the measured force equals the setpoint every
     // force law outputs nothing and p_o = S_p (to the calibration's rounding).
     let arm = arm();
-    for law in [
-        ForceLaw::Fo { tau_s: 2.45 },
-        ForceLaw::bw(12.6),
-        ForceLaw::Pi {
-            kp_f: 0.3,
-            ki_f: 0.6,
-        },
-        ForceLaw::Fopi {
-            kp_f: 0.3,
-            ki_f: 0.8,
-            tau_s: 2.45,
-        },
-    ] {
+    for law in testing::one_of_each_law() {
         let mut settings = ControllerSettings::thesis_table_5_6();
         settings.force_law = [law; 3];
         let mut c = Controller::new(&arm, settings).unwrap();

@@ -7,8 +7,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use arm::model::Frame;
 use arm::{JointVector, SerialArm, forward_kinematics};
-use control::testing::FakeRig;
-use control::{Controller, ControllerSettings, ForceLaw, Reference};
+use control::testing::{self, FakeRig};
+use control::{Controller, ControllerSettings, Reference};
 use hw::{Clock, Wrench};
 use nalgebra::Vector3;
 
@@ -51,19 +51,7 @@ fn ticks_allocate_nothing() {
     let arm = SerialArm::crs_a465();
     let q0 = JointVector::from([0.1, 0.3, -1.2, 0.05, -0.4, 0.1]);
     let start = forward_kinematics(&arm, &q0);
-    for law in [
-        ForceLaw::Fo { tau_s: 2.45 },
-        ForceLaw::bw(12.6),
-        ForceLaw::Pi {
-            kp_f: 0.3,
-            ki_f: 0.6,
-        },
-        ForceLaw::Fopi {
-            kp_f: 0.3,
-            ki_f: 0.8,
-            tau_s: 2.45,
-        },
-    ] {
+    for law in testing::one_of_each_law() {
         let mut settings = ControllerSettings::thesis_table_5_6();
         settings.force_law = [law; 3];
         let mut c = Controller::new(&arm, settings).unwrap();
