@@ -77,6 +77,12 @@ pub struct ControllerSettings {
     pub sensor: SensorMount,
     /// How the safe stop moves.
     pub safe_stop: SafeStopSettings,
+    /// Consecutive ticks with a bit-identical wrench after which the sensor counts
+    /// as frozen (default 25, 50 ms; 0 turns the check off). A live strain-gauge
+    /// sensor's noise spans several counts, so six channels repeating exactly for
+    /// tens of samples means the reading is stale; a noise-free simulated sensor
+    /// needs the check off.
+    pub frozen_reading_ticks: u32,
 }
 
 impl ControllerSettings {
@@ -97,6 +103,7 @@ impl ControllerSettings {
             tool_gravity: ToolGravity::NONE,
             sensor: SensorMount::default(),
             safe_stop: SafeStopSettings::default(),
+            frozen_reading_ticks: 25,
         }
     }
 }
@@ -282,6 +289,9 @@ pub struct Controller {
     contact_latched: bool,
     safe_stop: Option<SafeStopState>,
     stop_requested: bool,
+    /// The previous wrench read and how many ticks in a row it repeated.
+    previous_wrench: Option<Wrench>,
+    repeats: u32,
     last: TickReport,
 }
 
@@ -310,6 +320,7 @@ impl Controller {
         settings.setpoint.validate()?;
         settings.tool_gravity.validate()?;
         settings.safe_stop.validate()?;
+        settings.sensor.validate()?;
         // Each law clips at the largest offset times its axis's K_t (N).
         let law = |i: usize| {
             let limit = settings.max_offset_mm * settings.k_t[i];
@@ -330,6 +341,8 @@ impl Controller {
             contact_latched: false,
             safe_stop: None,
             stop_requested: false,
+            previous_wrench: None,
+            repeats: 0,
             last: TickReport::empty(),
         })
     }
@@ -376,6 +389,8 @@ impl Controller {
         self.contact_latched = false;
         self.safe_stop = None;
         self.stop_requested = false;
+        self.previous_wrench = None;
+        self.repeats = 0;
         self.last = TickReport::empty();
     }
 
@@ -438,6 +453,9 @@ impl Controller {
             Ok((_, wrench)) => {
                 report.wrench_sensor = wrench;
                 if let Some(reason) = check_wrench(&wrench, &rig.range()) {
+                    fault.get_or_insert(reason);
+                }
+                if let Some(reason) = self.check_frozen(&wrench) {
                     fault.get_or_insert(reason);
                 }
                 let ContactForce { force_world_n, .. } = contact_force(
@@ -568,6 +586,31 @@ impl Controller {
             )
             .map(|s| s.joints_rad)
             .map_err(StopReason::InverseKinematics)
+    }
+
+    /// Counts bit-identical readings; `Some` once they exceed the setting.
+    fn check_frozen(&mut self, wrench: &Wrench) -> Option<StopReason> {
+        let same = self.previous_wrench.is_some_and(|p| {
+            p.force
+                .iter()
+                .zip(wrench.force.iter())
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+                && p.moment
+                    .iter()
+                    .zip(wrench.moment.iter())
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+        });
+        self.repeats = if same {
+            self.repeats.saturating_add(1)
+        } else {
+            0
+        };
+        self.previous_wrench = Some(*wrench);
+        let limit = self.settings.frozen_reading_ticks;
+        (limit > 0 && self.repeats >= limit).then(|| StopReason::FrozenReading {
+            ticks: self.repeats + 1,
+            seconds: f64::from(self.repeats + 1) * self.settings.period_s,
+        })
     }
 
     fn begin_safe_stop(&mut self, reason: StopReason, time_s: f64, measured: &JointVector) {

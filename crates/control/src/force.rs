@@ -11,11 +11,12 @@
 //! `F_sensor = F_workpiece→tool + m g`, and the force the tool applies to the
 //! workpiece is the opposite of `F_workpiece→tool`:
 //!
-//! `f = −R_ws (F_s − R_wsᵀ m g)`, `g = (0, 0, −9.81) m/s²`,
+//! `f = −R_ws (F_s − F_tare − R_wsᵀ m g)`, `g = (0, 0, −9.81) m/s²`,
 //!
 //! with `R_ws = R_wt · R_ts` the sensor's orientation in the world: the tool
 //! orientation from forward kinematics of the encoder angles times the sensor's
-//! fixed mounting in the tool frame. Without contact `f = 0` in every orientation.
+//! fixed mounting in the tool frame, and `F_tare` the stored zero of an offset reset
+//! ([`SensorMount::tare_force_n`]). Without contact `f = 0` in every orientation.
 //! The moment carries the tool weight's lever arm too: `M_s − c × (R_wsᵀ m g)`.
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -26,41 +27,69 @@ use crate::error::{GainError, non_negative};
 /// 1 kg → 9.81 N, Table 3.2).
 pub const GRAVITY_M_S2: f64 = 9.81;
 
-/// The desired normal force and contact angle, from which Eq. 3.5 gives the
-/// world-frame setpoints.
+/// The world-frame force setpoint `S_f`: from the desired normal force and contact
+/// angle by Eq. 3.5, or typed in per axis as the thesis's tables print it (they keep
+/// +5 / 0 / −8.7 N at 45° too, Table 5.2).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ForceSetpoint {
-    /// `F_N`, the desired normal force, N (thesis: 10).
-    pub normal_force_n: f64,
-    /// θ, the contact angle of the sander with the bowl, rad (thesis: 30°).
-    pub contact_angle_rad: f64,
+pub enum ForceSetpoint {
+    /// Eq. 3.5 from `F_N` and θ.
+    Normal {
+        /// `F_N`, the desired normal force, N (thesis: 10).
+        normal_force_n: f64,
+        /// θ, the contact angle of the sander with the bowl, rad (thesis: 30°).
+        contact_angle_rad: f64,
+    },
+    /// `S_f` given per world axis x, y, z, N.
+    World(Vector3<f64>),
 }
 
 impl ForceSetpoint {
     /// The thesis's 10 N at 30° (§3.4).
     pub fn thesis() -> Self {
-        Self {
+        Self::Normal {
             normal_force_n: 10.0,
             contact_angle_rad: 30f64.to_radians(),
         }
     }
 
-    /// Eq. 3.5: `S_f = (F_N sin θ, 0, −F_N cos θ)`, N, world frame. The radial pass
-    /// lies in the world x–z plane, so `S_f^y = 0`.
+    /// `S_f`, N, world frame. For [`ForceSetpoint::Normal`] Eq. 3.5:
+    /// `S_f = (F_N sin θ, 0, −F_N cos θ)`; the radial pass lies in the world x–z plane,
+    /// so `S_f^y = 0`.
     pub fn world(&self) -> Vector3<f64> {
-        let (s, c) = self.contact_angle_rad.sin_cos();
-        Vector3::new(self.normal_force_n * s, 0.0, -self.normal_force_n * c)
+        match *self {
+            Self::Normal {
+                normal_force_n,
+                contact_angle_rad,
+            } => {
+                let (s, c) = contact_angle_rad.sin_cos();
+                Vector3::new(normal_force_n * s, 0.0, -normal_force_n * c)
+            }
+            Self::World(v) => v,
+        }
     }
 
     pub(crate) fn validate(&self) -> Result<(), GainError> {
-        non_negative("F_N", self.normal_force_n, " N")?;
-        let a = self.contact_angle_rad;
-        if !(a.is_finite() && (0.0..=std::f64::consts::FRAC_PI_2).contains(&a)) {
-            return Err(GainError::new(
-                "contact angle",
-                a,
-                "a finite angle from 0 to π/2 rad",
-            ));
+        match *self {
+            Self::Normal {
+                normal_force_n,
+                contact_angle_rad: a,
+            } => {
+                non_negative("F_N", normal_force_n, " N")?;
+                if !(a.is_finite() && (0.0..=std::f64::consts::FRAC_PI_2).contains(&a)) {
+                    return Err(GainError::new(
+                        "contact angle",
+                        a,
+                        "a finite angle from 0 to π/2 rad",
+                    ));
+                }
+            }
+            Self::World(v) => {
+                for (axis, f) in ["S_f x", "S_f y", "S_f z"].iter().zip(v.iter()) {
+                    if !f.is_finite() {
+                        return Err(GainError::new(*axis, *f, "a finite force in N"));
+                    }
+                }
+            }
         }
         Ok(())
     }
@@ -116,6 +145,28 @@ pub struct SensorMount {
     pub sensor_in_tool: Rotation3<f64>,
     /// Sign convention of the reading.
     pub reading: SensorReading,
+    /// Offset subtracted from every calibrated force reading, sensor frame, N: the
+    /// zero a JR3 offset reset stores (the thesis zeroed the sensor at the ready
+    /// position, so the wrist's turn to the sanding orientation shows as an initial
+    /// offset, §5 Fig. 5.2).
+    pub tare_force_n: Vector3<f64>,
+    /// Offset subtracted from every moment reading, sensor frame, N·mm.
+    pub tare_moment_nmm: Vector3<f64>,
+}
+
+impl SensorMount {
+    pub(crate) fn validate(&self) -> Result<(), GainError> {
+        let names = [
+            "tare Fx", "tare Fy", "tare Fz", "tare Mx", "tare My", "tare Mz",
+        ];
+        let values = self.tare_force_n.iter().chain(self.tare_moment_nmm.iter());
+        for (name, v) in names.iter().zip(values) {
+            if !v.is_finite() {
+                return Err(GainError::new(*name, *v, "a finite offset in N or N·mm"));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Default for SensorMount {
@@ -123,6 +174,8 @@ impl Default for SensorMount {
         Self {
             sensor_in_tool: Rotation3::identity(),
             reading: SensorReading::LoadOnSensor,
+            tare_force_n: Vector3::zeros(),
+            tare_moment_nmm: Vector3::zeros(),
         }
     }
 }
@@ -153,8 +206,9 @@ pub fn contact_force(
     };
     // The tool weight's load on the sensor, in sensor axes.
     let weight_s = r_ws.transpose() * Vector3::new(0.0, 0.0, -gravity.mass_kg * GRAVITY_M_S2);
-    let load_s = force_sensor_n * sign - weight_s;
-    let moment_s = moment_sensor_nmm * sign - gravity.com_mm.cross(&weight_s);
+    let load_s = (force_sensor_n - mount.tare_force_n) * sign - weight_s;
+    let moment_s =
+        (moment_sensor_nmm - mount.tare_moment_nmm) * sign - gravity.com_mm.cross(&weight_s);
     ContactForce {
         force_world_n: -(r_ws * load_s),
         moment_sensor_nmm: moment_s,
@@ -172,11 +226,13 @@ mod tests {
         assert!((s.x - 5.0).abs() < 1e-12);
         assert_eq!(s.y, 0.0);
         assert!((s.z + 8.660_254_037_844_386).abs() < 1e-12);
-        let s45 = ForceSetpoint {
+        let s45 = ForceSetpoint::Normal {
             normal_force_n: 10.0,
             contact_angle_rad: 45f64.to_radians(),
         }
         .world();
+        let typed = Vector3::new(5.0, 0.0, -8.7);
+        assert_eq!(ForceSetpoint::World(typed).world(), typed);
         assert!((s45.x - 7.0710678).abs() < 1e-6 && (s45.z + 7.0710678).abs() < 1e-6);
     }
 
@@ -196,6 +252,41 @@ mod tests {
             assert!(c.force_world_n.norm() < 1e-12, "{}", c.force_world_n);
             assert!(c.moment_sensor_nmm.norm() < 1e-10);
         }
+    }
+
+    #[test]
+    fn a_reading_equal_to_the_tare_is_no_force() {
+        // Protects the offset reset: whatever the sensor read when it was zeroed reads
+        // as f = 0 afterwards, and a change from it shows in full.
+        let r = *Rotation3::from_euler_angles(0.2, -0.4, 1.1).matrix();
+        let mount = SensorMount {
+            tare_force_n: Vector3::new(1.0, -2.0, 7.0),
+            tare_moment_nmm: Vector3::new(30.0, 0.0, -5.0),
+            ..SensorMount::default()
+        };
+        let c = contact_force(
+            &mount.tare_force_n,
+            &mount.tare_moment_nmm,
+            &r,
+            &mount,
+            &ToolGravity::NONE,
+        );
+        assert_eq!(c.force_world_n.norm(), 0.0);
+        assert_eq!(c.moment_sensor_nmm.norm(), 0.0);
+        let push = Vector3::new(0.0, 0.0, 3.0);
+        let c = contact_force(
+            &(mount.tare_force_n + push),
+            &mount.tare_moment_nmm,
+            &r,
+            &mount,
+            &ToolGravity::NONE,
+        );
+        assert!((c.force_world_n + r * push).norm() < 1e-12);
+        let bad = SensorMount {
+            tare_force_n: Vector3::new(f64::NAN, 0.0, 0.0),
+            ..SensorMount::default()
+        };
+        assert!(bad.validate().is_err());
     }
 
     #[test]

@@ -81,6 +81,15 @@ pub enum StopReason {
         /// The sensor's range on that component, N or N·mm.
         range: f64,
     },
+    /// The force sensor returned the same six values on consecutive ticks for longer
+    /// than a live, noisy sensor can (a stuck driver or DSP).
+    #[error("force sensor frozen: the same reading for {ticks} ticks ({seconds} s)")]
+    FrozenReading {
+        /// Consecutive ticks with an identical reading.
+        ticks: u32,
+        /// The same as a duration, s.
+        seconds: f64,
+    },
     /// The trajectory handed the controller a non-finite value.
     #[error("non-finite reference: {what} is {value}")]
     NonFiniteReference {

@@ -9,7 +9,10 @@
 //!   each [`Clock::wait_until`], as the simulated plant advances there.
 //! - The sensor returns `script(time, tool frame)` (sensor-frame wrench, N and
 //!   N·mm) through the JR3 calibration of the thesis, so the controller's
-//!   calibrated reading equals the script's wrench up to rounding.
+//!   calibrated reading equals the script's wrench up to rounding, plus a 1 pN
+//!   dither on z that alternates in sign: a live sensor never repeats exactly, and
+//!   the dither keeps the controller's frozen-reading check quiet without changing
+//!   any result at test precision.
 //!
 //! Nothing here allocates after construction.
 
@@ -36,10 +39,15 @@ pub struct FakeRig<S: FnMut(f64, &Frame) -> Wrench> {
     pub range: Wrench,
     /// When true, [`Robot::read_encoders`] fails.
     pub encoder_fault: bool,
+    /// When true, the sensor repeats its previous raw channels on every read (a
+    /// stuck driver or DSP).
+    pub sensor_frozen: bool,
+    last_raw: Option<RawWrench>,
     calibration: ForceCalibration,
     polarity: [f64; 6],
     command: ArmCommand,
     now_s: f64,
+    dither_n: f64,
     /// Commands received.
     pub commands_sent: u64,
 }
@@ -59,10 +67,13 @@ impl<S: FnMut(f64, &Frame) -> Wrench> FakeRig<S> {
                 moment: nalgebra::Vector3::repeat(f64::INFINITY),
             },
             encoder_fault: false,
+            sensor_frozen: false,
+            last_raw: None,
             calibration: ForceCalibration::thesis_jr3(),
             polarity: std::array::from_fn(|i| ratio[i].signum()),
             command: ArmCommand::Voltage([0.0; 6]),
             now_s: 0.0,
+            dither_n: 1e-12,
             commands_sent: 0,
         }
     }
@@ -109,12 +120,19 @@ impl<S: FnMut(f64, &Frame) -> Wrench> Robot for FakeRig<S> {
 
 impl<S: FnMut(f64, &Frame) -> Wrench> ForceSensor for FakeRig<S> {
     fn read_raw(&mut self) -> Result<RawWrench, HwError> {
+        if let (true, Some(raw)) = (self.sensor_frozen, self.last_raw) {
+            return Ok(raw);
+        }
         let frame = tool_frame(&self.arm, &self.joints_rad);
-        let wrench = (self.script)(self.now_s, &frame);
-        Ok(RawWrench {
+        let mut wrench = (self.script)(self.now_s, &frame);
+        self.dither_n = -self.dither_n;
+        wrench.force.z += self.dither_n;
+        let raw = RawWrench {
             time_s: self.now_s,
             channels: self.calibration.channels(&wrench),
-        })
+        };
+        self.last_raw = Some(raw);
+        Ok(raw)
     }
 
     fn calibration(&self) -> &ForceCalibration {

@@ -149,7 +149,7 @@ fn pressing_on_a_compliant_surface_reaches_the_impedance_equilibrium() {
         let mut settings = ControllerSettings::thesis_table_5_6();
         settings.force_law = [law; 3];
         settings.k_t = [k_t; 3];
-        settings.setpoint = ForceSetpoint {
+        settings.setpoint = ForceSetpoint::Normal {
             normal_force_n: 10.0,
             contact_angle_rad: 0.0,
         };
@@ -291,7 +291,8 @@ fn a_300_newton_spike_ends_in_the_safe_stop() {
         other => panic!("wrong reason {other:?}"),
     }
     assert!(
-        reason.to_string().starts_with("force sensor Fz is 300"),
+        reason.to_string().starts_with("force sensor Fz is ")
+            && reason.to_string().ends_with("beyond its range ±200"),
         "{reason}"
     );
     assert_safe_stop(&reports, stop, reason);
@@ -360,7 +361,7 @@ fn the_retract_moves_away_from_the_surface() {
     let z_s = start.translation.vector.z;
     let mut settings = ControllerSettings::thesis_table_5_6();
     settings.force_law = [ForceLaw::Fo { tau_s: 0.3 }; 3];
-    settings.setpoint = ForceSetpoint {
+    settings.setpoint = ForceSetpoint::Normal {
         normal_force_n: 10.0,
         contact_angle_rad: 0.0,
     };
@@ -476,4 +477,34 @@ fn bad_settings_are_refused_with_the_gain_named() {
     let mut s = ControllerSettings::thesis_table_5_6();
     s.period_s = f64::NAN;
     assert!(Controller::new(&arm, s).is_err());
+}
+
+#[test]
+fn a_frozen_sensor_stops_the_pass() {
+    // Protects the stale-reading check: a sensor that returns the same six values
+    // for more than `frozen_reading_ticks` ticks ends the pass in the safe stop
+    // with FrozenReading, at the tick the limit is passed.
+    let arm = SerialArm::crs_a465();
+    let settings = ControllerSettings::thesis_table_5_6();
+    let mut c = Controller::new(&arm, settings).unwrap();
+    let stuck = Wrench {
+        force: nalgebra::Vector3::new(0.5, 0.0, -1.0),
+        moment: nalgebra::Vector3::zeros(),
+    };
+    let mut rig = FakeRig::new(&arm, JointVector::from(Q0), move |_, _| stuck);
+    rig.sensor_frozen = true;
+    let (reports, _) = run(&mut c, &mut rig, still(&arm), 1.0);
+    let first_stop = reports
+        .iter()
+        .position(|r| {
+            matches!(
+                r.status,
+                Status::SafeStop {
+                    reason: StopReason::FrozenReading { .. },
+                    ..
+                }
+            )
+        })
+        .expect("the frozen sensor must stop the pass");
+    assert_eq!(first_stop, 25, "25 repeats after the first reading");
 }
