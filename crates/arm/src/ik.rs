@@ -343,6 +343,9 @@ pub struct AnalyticIk {
     /// The DH links the solver was validated for; every call checks the arm it is
     /// given against them, so a solver is never applied to a different chain.
     links: [crate::model::DhLink; JOINT_COUNT],
+    /// `|sin θ₅|` below which θ₄ is held at its previous value
+    /// ([`AnalyticIk::with_wrist_hold`]).
+    wrist_hold_sin: f64,
 }
 
 /// Angles closer than this to the A465 pattern's twists count as equal.
@@ -386,7 +389,25 @@ impl AnalyticIk {
         }
         Ok(AnalyticIk {
             links: *arm.links(),
+            wrist_hold_sin: WRIST_SINGULAR_SIN,
         })
+    }
+
+    /// The same solver, holding θ₄ at its previous value wherever `|sin θ₅|` is
+    /// below `sin_theta5` (clamped to `[WRIST_SINGULAR_SIN, 0.1]`), as a servo
+    /// controller must: near the wrist singularity the exact θ₄ turns through up
+    /// to 180° for an arbitrarily small change of the pose, which no drive can
+    /// follow. There θ₅ and θ₆ are fitted with θ₄ held: the wrist centre stays exact,
+    /// the orientation errs by less than `sin_theta5` rad (about the axis joint 5
+    /// cannot reach), the tool point by at most that times its distance from the
+    /// wrist centre; elsewhere the solution is exact.
+    pub fn with_wrist_hold(mut self, sin_theta5: f64) -> Self {
+        self.wrist_hold_sin = if sin_theta5.is_finite() {
+            sin_theta5.clamp(WRIST_SINGULAR_SIN, 0.1)
+        } else {
+            WRIST_SINGULAR_SIN
+        };
+        self
     }
 
     /// All eight solutions for the tool pose `target` (world), in the order of
@@ -524,7 +545,7 @@ impl AnalyticIk {
                     m[(1, 1)],
                     m[(1, 2)],
                 );
-                for (theta4, theta5, theta6) in wrist_angles(&q, previous_kin[3]) {
+                for (theta4, theta5, theta6) in wrist_angles(&q, previous_kin[3], self.wrist_hold_sin) {
                     let kin = JointVector::from([theta1, theta2, theta3, theta4, theta5, theta6]);
                     let user = arm.to_user(&kin);
                     out[k] = IkCandidate {
@@ -543,12 +564,25 @@ impl AnalyticIk {
 /// The (NoFlip, Flip) wrist angles θ₄, θ₅, θ₆ of `Q = Rz(θ₄)·Ry(−θ₅)·Rz(θ₆)`.
 ///
 /// At the wrist singularity only θ₄ ± θ₆ is defined: θ₅ = 0 (or π when the
-/// wrist is folded back) and θ₄ keeps `previous_theta4` (kinematic).
+/// wrist is folded back) and θ₄ keeps `previous_theta4` (kinematic). Below
+/// `hold_sin` (above the singularity) θ₄ is held too and `Ry(−θ₅)·Rz(θ₆)` is fitted
+/// to `M = Rz(−θ₄)·Q`: θ₅ from its third column, θ₆ from its second row.
 #[inline]
-fn wrist_angles(q: &Matrix3<f64>, previous_theta4: f64) -> [(f64, f64, f64); 2] {
+fn wrist_angles(q: &Matrix3<f64>, previous_theta4: f64, hold_sin: f64) -> [(f64, f64, f64); 2] {
     // |Q02|, |Q12| ≤ 1, so the plain root cannot overflow and is cheaper than hypot.
     let s5 = (q[(0, 2)] * q[(0, 2)] + q[(1, 2)] * q[(1, 2)]).sqrt();
-    let (theta4, theta5, theta6) = if s5 > WRIST_SINGULAR_SIN {
+    let (theta4, theta5, theta6) = if s5 > WRIST_SINGULAR_SIN && s5 <= hold_sin {
+        let (s4, c4) = sin_cos(previous_theta4);
+        // Rows 0 and 1 of Rz(−θ₄)·Q; row 2 is Q's own.
+        let m02 = c4 * q[(0, 2)] + s4 * q[(1, 2)];
+        let m10 = -s4 * q[(0, 0)] + c4 * q[(1, 0)];
+        let m11 = -s4 * q[(0, 1)] + c4 * q[(1, 1)];
+        (
+            previous_theta4,
+            atan2(-m02, q[(2, 2)]),
+            atan2(m10, m11),
+        )
+    } else if s5 > WRIST_SINGULAR_SIN {
         (
             atan2(-q[(1, 2)], -q[(0, 2)]),
             atan2(s5, q[(2, 2)]),

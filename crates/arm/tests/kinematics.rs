@@ -148,6 +148,35 @@ fn wrist_singularity_keeps_previous_joint_four() {
 }
 
 #[test]
+fn wrist_hold_keeps_joint_four_near_the_singularity_within_its_error_bound() {
+    // Protects AnalyticIk::with_wrist_hold: with |sin θ5| below the hold, θ4 stays at
+    // its previous value whatever tiny pitch is asked, the wrist centre is exact, the
+    // orientation within the hold (rad) and so the tool point within hold × its
+    // distance from the wrist centre; above the hold the solution is exact.
+    let (arm, ik) = a465();
+    let hold = 1e-3;
+    let ik = ik.with_wrist_hold(hold);
+    for (j4, j5) in [(0.8, 2e-4), (-2.0, -5e-4), (1.5, 9e-4), (0.3, 0.02)] {
+        let q = JointVector::from([0.3, 0.2, -1.2, j4, j5, 0.5]);
+        let pose = forward_kinematics(&arm, &q);
+        for previous_j4 in [0.0, 2.5] {
+            let mut previous = q;
+            previous[3] = previous_j4;
+            let s = ik.solve(&arm, &pose, Stance::FREE, &previous).unwrap();
+            let (dp, dr) = pose_gap(&forward_kinematics(&arm, &s.joints_rad), &pose);
+            let reach = (pose.translation.vector - wrist_centre(&arm, &pose)).norm();
+            assert!(dp <= hold * reach + 1e-9, "position {dp}");
+            if j5.abs() < hold {
+                assert!((s.joints_rad[3] - previous_j4).abs() < 1e-12, "{s:?}");
+                assert!(dr <= hold, "orientation error {dr} above the hold");
+            } else {
+                assert!(dr < 1e-9, "exact away from the singularity: {dr}");
+            }
+        }
+    }
+}
+
+#[test]
 fn full_stretch_tolerance_is_enforced() {
     // Protects the reach rule: ≤ 0.05 mm beyond full stretch solves at full stretch,
     // 0.1 mm beyond is out of reach with the distance and range in the error.

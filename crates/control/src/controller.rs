@@ -83,6 +83,11 @@ pub struct ControllerSettings {
     /// tens of samples means the reading is stale; a noise-free simulated sensor
     /// needs the check off.
     pub frozen_reading_ticks: u32,
+    /// `|sin θ₅|` below which the inverse kinematics holds joint 4 (default 1e-4;
+    /// [`arm::AnalyticIk::with_wrist_hold`]): at the wrist singularity, e.g. the
+    /// A465's ready position, the exact solution swings joint 4 by up to 180° for a
+    /// micrometre of `p_o`.
+    pub wrist_hold_sin: f64,
 }
 
 impl ControllerSettings {
@@ -104,6 +109,7 @@ impl ControllerSettings {
             sensor: SensorMount::default(),
             safe_stop: SafeStopSettings::default(),
             frozen_reading_ticks: 25,
+            wrist_hold_sin: 1e-4,
         }
     }
 }
@@ -328,7 +334,7 @@ impl Controller {
         };
         let laws = [law(0)?, law(1)?, law(2)?];
         let pd = JointPd::new(settings.joint_pd, arm, period)?;
-        let ik = AnalyticIk::new(arm)?;
+        let ik = AnalyticIk::new(arm)?.with_wrist_hold(settings.wrist_hold_sin);
         Ok(Self {
             arm: arm.clone(),
             ik,

@@ -1,0 +1,230 @@
+//! The run log (data): one [`LogRow`] per control sample, and its CSV form, written
+//! row by row as the run goes so that whatever happens the file holds every sample
+//! up to the last one run.
+//!
+//! Columns (world frame, mm, N, rad, V, s): `time_s`, `sp_{x,y,z}_mm` (S_p),
+//! `p_{x,y,z}_mm` (forward kinematics of the encoders), `po_{x,y,z}_mm` (p_o),
+//! `sf_{x,y,z}_n` (S_f), `f_{x,y,z}_n` (calibrated, compensated), `uf_{x,y,z}_n`,
+//! `qd1_rad…qd6_rad` (joint set-points), `q1_rad…q6_rad` (encoders), `v1…v6` (motor
+//! volts), `expected_contact`, `contact` (|f| above the threshold), `force_loop`,
+//! `true_f_{x,y,z}_n` (the force the tool truly applies to the bowl, from the
+//! simulator, for checking the sensor chain), `status` (`running`, `hold`, `retract`, `done`) and `event` (the
+//! plan's marker, or empty).
+
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use control::{SafeStopPhase, Status, TickReport};
+use nalgebra::Vector3;
+use plan::Event;
+
+use crate::error::LabError;
+
+/// One control sample as logged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogRow {
+    /// Plan time, s.
+    pub time_s: f64,
+    /// S_p, mm.
+    pub s_p: Vector3<f64>,
+    /// p, mm.
+    pub p: Vector3<f64>,
+    /// p_o, mm.
+    pub p_o: Vector3<f64>,
+    /// S_f, N.
+    pub s_f: Vector3<f64>,
+    /// f, N.
+    pub f: Vector3<f64>,
+    /// u_f, N.
+    pub u_f: Vector3<f64>,
+    /// Joint set-points, rad.
+    pub joint_setpoints_rad: [f64; 6],
+    /// Encoder joints, rad.
+    pub joints_rad: [f64; 6],
+    /// Motor volts.
+    pub volts: [f64; 6],
+    /// The plan expects contact.
+    pub expected_contact: bool,
+    /// The controller sees contact.
+    pub contact: bool,
+    /// The force law acted.
+    pub force_loop: bool,
+    /// The force the tool truly applies to the bowl (simulator), world, N.
+    pub true_f: Vector3<f64>,
+    /// Controller status.
+    pub status: Status,
+    /// The plan's event marker.
+    pub event: Option<Event>,
+}
+
+impl LogRow {
+    /// A row from a tick's report and what the log adds to it.
+    pub fn new(r: &TickReport, true_f: Vector3<f64>, event: Option<Event>) -> Self {
+        LogRow {
+            time_s: r.time_s,
+            s_p: r.s_p,
+            p: r.p,
+            p_o: r.p_o,
+            s_f: r.s_f,
+            f: r.f,
+            u_f: r.u_f,
+            joint_setpoints_rad: r.joint_setpoints_rad.into(),
+            joints_rad: r.joints_rad.into(),
+            volts: r.volts,
+            expected_contact: r.expected_contact,
+            contact: r.contact,
+            force_loop: r.force_loop_active,
+            true_f,
+            status: r.status,
+            event,
+        }
+    }
+
+    /// Position error `S_p − p`, mm.
+    pub fn position_error(&self) -> Vector3<f64> {
+        self.s_p - self.p
+    }
+
+    /// Force error `S_f − f`, N.
+    pub fn force_error(&self) -> Vector3<f64> {
+        self.s_f - self.f
+    }
+}
+
+/// The CSV header line (module docs), without the newline.
+pub fn csv_header() -> String {
+    let mut h = String::from("time_s");
+    for name in ["sp", "p", "po"] {
+        for a in ["x", "y", "z"] {
+            let _ = write!(h, ",{name}_{a}_mm");
+        }
+    }
+    for name in ["sf", "f", "uf"] {
+        for a in ["x", "y", "z"] {
+            let _ = write!(h, ",{name}_{a}_n");
+        }
+    }
+    for name in ["qd", "q"] {
+        for j in 1..=6 {
+            let _ = write!(h, ",{name}{j}_rad");
+        }
+    }
+    for j in 1..=6 {
+        let _ = write!(h, ",v{j}");
+    }
+    h.push_str(",expected_contact,contact,force_loop,true_f_x_n,true_f_y_n,true_f_z_n,status,event");
+    h
+}
+
+/// The status column's word.
+pub fn status_name(s: &Status) -> &'static str {
+    match s {
+        Status::Running => "running",
+        Status::SafeStop { phase, .. } => match phase {
+            SafeStopPhase::Hold => "hold",
+            SafeStopPhase::Retract => "retract",
+            SafeStopPhase::Done => "done",
+        },
+    }
+}
+
+/// Appends one row to `line` (cleared first), with a newline.
+pub fn format_row(row: &LogRow, line: &mut String) {
+    line.clear();
+    let _ = write!(line, "{:.3}", row.time_s);
+    for v in [row.s_p, row.p, row.p_o] {
+        for x in v.iter() {
+            let _ = write!(line, ",{x:.4}");
+        }
+    }
+    for v in [row.s_f, row.f, row.u_f] {
+        for x in v.iter() {
+            let _ = write!(line, ",{x:.4}");
+        }
+    }
+    for q in [&row.joint_setpoints_rad, &row.joints_rad] {
+        for x in q {
+            let _ = write!(line, ",{x:.6}");
+        }
+    }
+    for x in &row.volts {
+        let _ = write!(line, ",{x:.4}");
+    }
+    let b = |v: bool| if v { 1 } else { 0 };
+    let _ = writeln!(
+        line,
+        ",{},{},{},{:.4},{:.4},{:.4},{},{}",
+        b(row.expected_contact),
+        b(row.contact),
+        b(row.force_loop),
+        row.true_f.x,
+        row.true_f.y,
+        row.true_f.z,
+        status_name(&row.status),
+        row.event.map_or("", |e| e.name())
+    );
+}
+
+/// A CSV log file being written row by row.
+pub struct CsvLog {
+    out: BufWriter<File>,
+    path: PathBuf,
+    line: String,
+}
+
+impl CsvLog {
+    /// Creates `path` and writes the header.
+    pub fn create(path: &Path) -> Result<Self, LabError> {
+        let file = File::create(path).map_err(LabError::io(path))?;
+        let mut out = BufWriter::with_capacity(1 << 16, file);
+        writeln!(out, "{}", csv_header()).map_err(LabError::io(path))?;
+        Ok(Self {
+            out,
+            path: path.to_path_buf(),
+            line: String::with_capacity(512),
+        })
+    }
+
+    /// Where the log goes.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Appends a row.
+    pub fn write(&mut self, row: &LogRow) -> Result<(), LabError> {
+        format_row(row, &mut self.line);
+        self.out
+            .write_all(self.line.as_bytes())
+            .map_err(LabError::io(&self.path))
+    }
+
+    /// Flushes what has been written to the file.
+    pub fn flush(&mut self) -> Result<(), LabError> {
+        self.out.flush().map_err(LabError::io(&self.path))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_row_has_as_many_fields_as_the_header() {
+        // Property: the CSV is rectangular — the header's column count matches a row's.
+        let mut report = control::Controller::new(
+            &arm::SerialArm::crs_a465(),
+            control::ControllerSettings::thesis_table_5_6(),
+        )
+        .unwrap()
+        .last_report()
+        .to_owned();
+        report.time_s = 1.5;
+        let row = LogRow::new(&report, Vector3::zeros(), Some(Event::Centre));
+        let mut line = String::new();
+        format_row(&row, &mut line);
+        assert_eq!(line.matches(',').count(), csv_header().matches(',').count());
+        assert!(line.starts_with("1.500,") && line.ends_with(",running,centre\n"), "{line}");
+    }
+}

@@ -1,0 +1,216 @@
+//! From a [`Scenario`] to the three things a run is made of: the checked plan, the
+//! simulated cell's configuration, and the controller (arm and settings) — built from
+//! one description so that they agree on the tool point, the bowl's place and the
+//! sensor's axes.
+//!
+//! # Frames the three must share
+//!
+//! - **Tool point**: the planner's tool frame sits `offset_mm` along the flange's +x
+//!   with the flange's axes ([`plan::Tool`]); the simulator's tool frame is the same
+//!   point with z along the tool axis ([`sim::tool::on_tool_axis`]). The controller
+//!   plans and measures with the planner's arm, so only the point must agree; the
+//!   simulator's tool transform is set from the planner's offset.
+//! - **Bowl**: the planner puts the inside bottom at `chuck_height + bottom_thickness`
+//!   on the bowl axis; the simulator's chuck face is at `chuck_height` and the true
+//!   bowl's base is `bottom_thickness` thick, so the nominal bowl of both coincides.
+//! - **Sensor**: the simulated JR3 reports the wrench it applies to the tool in axes
+//!   `Ry(π/2)` from the flange's ([`control::SensorReading::LoadOnTool`]); the
+//!   controller's mount is that rotation seen from the planner's tool frame.
+
+use arm::SerialArm;
+use cell::{BowlDimensions, TrueBowl, TrueBowlVariation, WoodProperties};
+use control::{
+    ControllerSettings, ForceLaw, ForceLoopActivation, ForceSetpoint, JointPdGains, SensorMount,
+    SensorReading, ToolGravity,
+};
+use nalgebra::{Rotation3, Vector3};
+use plan::{Cell, Limits, Plan, PlanRequest, Tool};
+use sim::cell::{BowlSource, Workpiece};
+use sim::{SimConfig, ToolConfig};
+
+use crate::error::LabError;
+use crate::scenario::{Activation, LawKind, Scenario, SetpointMode, ToolKind, TrueBowlKind};
+
+/// Everything a run is built from.
+#[derive(Clone, Debug)]
+pub struct RunSetup {
+    /// The planner's cell layout.
+    pub cell: Cell,
+    /// The checked plan the controller follows.
+    pub plan: Plan,
+    /// The simulated cell.
+    pub sim: SimConfig,
+    /// The arm the controller drives (the planner's tool transform).
+    pub arm: SerialArm,
+    /// The controller's settings, before the sensor is zeroed ([`crate::runner`]).
+    pub settings: ControllerSettings,
+}
+
+/// The planner's cell of a scenario.
+pub fn cell_of(s: &Scenario) -> Cell {
+    Cell {
+        bowl: s.bowl,
+        bowl_x_mm: s.bowl_x_mm,
+        bowl_y_mm: s.bowl_y_mm,
+        chuck_height_mm: s.chuck_height_mm,
+        bottom_thickness_mm: s.bottom_thickness_mm,
+        tool: match s.tool {
+            ToolKind::Btu => Tool::btu(),
+            ToolKind::Sander | ToolKind::None => Tool::sander(),
+        },
+        mounting: plan::Mounting::Upright,
+    }
+}
+
+/// The planning request of a scenario.
+pub fn request_of(s: &Scenario) -> PlanRequest {
+    PlanRequest {
+        kind: s.trajectory,
+        contact_angle_rad: s.angle_deg.to_radians(),
+        orientation: s.orientation,
+        limits: Limits {
+            joint_speed_rad_s: s.joint_speed_rad_s,
+            sample_period_s: s.controller.period_s,
+            ..Limits::default()
+        },
+        ..PlanRequest::default()
+    }
+}
+
+/// The controller's settings of a scenario (no tare yet).
+pub fn settings_of(s: &Scenario, tool: &ToolConfig) -> ControllerSettings {
+    let c = &s.controller;
+    let law = |kp_f: f64| match c.law {
+        LawKind::Fo => ForceLaw::Fo { tau_s: c.tau_s },
+        LawKind::Bw => ForceLaw::Bw {
+            f_p: c.fp,
+            k_p_db: c.kp_db,
+            unit: c.fp_unit,
+        },
+        LawKind::Pi => ForceLaw::Pi { kp_f, ki_f: c.ki_f },
+        LawKind::Fopi => ForceLaw::Fopi {
+            kp_f,
+            ki_f: c.ki_f,
+            tau_s: c.tau_s,
+        },
+    };
+    let mut settings = ControllerSettings::thesis_table_5_6();
+    settings.period_s = c.period_s;
+    settings.force_law = [law(c.kp_f_x), law(c.kp_f_z), law(c.kp_f_z)];
+    settings.k_t = [c.k_t; 3];
+    settings.joint_pd = JointPdGains::uniform(c.kp_p, c.kd_p);
+    settings.setpoint = match s.setpoint {
+        SetpointMode::World => ForceSetpoint::World(Vector3::from(s.sf_n)),
+        SetpointMode::Normal => ForceSetpoint::Normal {
+            normal_force_n: s.normal_force_n,
+            contact_angle_rad: s.angle_deg.to_radians(),
+        },
+    };
+    settings.activation = match c.activation {
+        Activation::FromStart => ForceLoopActivation::FromStart,
+        Activation::OnContact => ForceLoopActivation::OnContact,
+        Activation::Never => ForceLoopActivation::Never,
+    };
+    settings.contact_threshold_n = c.contact_threshold_n;
+    settings.frozen_reading_ticks = c.frozen_reading_ticks;
+    settings.sensor = SensorMount {
+        sensor_in_tool: sensor_in_tool(tool),
+        reading: SensorReading::LoadOnTool,
+        ..SensorMount::default()
+    };
+    settings.tool_gravity = match c.compensation {
+        crate::scenario::Compensation::Model => {
+            let t = tool.sensed_tool();
+            ToolGravity {
+                mass_kg: t.mass,
+                com_mm: t.com,
+            }
+        }
+        _ => ToolGravity::NONE,
+    };
+    settings
+}
+
+/// The sensor's axes in the planner's tool frame, whose axes are the flange's.
+fn sensor_in_tool(tool: &ToolConfig) -> Rotation3<f64> {
+    tool.sensor_from_flange.rotation.to_rotation_matrix()
+}
+
+/// The simulated cell of a scenario, the arm starting at `initial_joints`.
+pub fn sim_config_of(
+    s: &Scenario,
+    cell: &Cell,
+    initial_joints: arm::JointVector,
+) -> Result<SimConfig, LabError> {
+    let chuck_world = Vector3::new(s.bowl_x_mm, s.bowl_y_mm, s.chuck_height_mm);
+    let mut config = SimConfig::thesis(s.sim_seed, chuck_world);
+    config.physics_step_s = s.physics_step_s;
+    config.initial_joints = initial_joints;
+    let mut tool = match s.tool {
+        ToolKind::Btu => ToolConfig::btu(Default::default()),
+        ToolKind::Sander | ToolKind::None => ToolConfig::sander(Default::default()),
+    };
+    tool.tool_from_flange = sim::tool::on_tool_axis(cell.tool.offset_mm);
+    config.tool = tool;
+    config.workpiece = match (s.tool, config.workpiece.take()) {
+        (ToolKind::None, _) | (_, None) => None,
+        (_, Some(mut w)) => {
+            w.bowl = bowl_source(s, &w, s.bowl)?;
+            Some(w)
+        }
+    };
+    Ok(config)
+}
+
+fn bowl_source(
+    s: &Scenario,
+    w: &Workpiece,
+    nominal: BowlDimensions,
+) -> Result<BowlSource, LabError> {
+    Ok(match s.true_bowl {
+        TrueBowlKind::Generated => BowlSource::Generated {
+            nominal,
+            variation: TrueBowlVariation {
+                base_thickness: s.bottom_thickness_mm,
+                ..TrueBowlVariation::default()
+            },
+        },
+        TrueBowlKind::Nominal => BowlSource::Given(Box::new(TrueBowl::perfect(
+            nominal,
+            w.chuck.pose,
+            s.bottom_thickness_mm,
+            WoodProperties::MEAN,
+        )?)),
+    })
+}
+
+/// Plans the scenario and builds the cell and controller settings (module docs).
+pub fn setup(s: &Scenario) -> Result<RunSetup, LabError> {
+    let period = s.controller.period_s;
+    let per_period = period / s.physics_step_s;
+    if (per_period - per_period.round()).abs() > 1e-9 || per_period.round() < 1.0 {
+        return Err(LabError::Timing {
+            period_s: period,
+            step_s: s.physics_step_s,
+        });
+    }
+    let cell = cell_of(s).validated()?;
+    let plan = plan::plan(&cell, &request_of(s))?;
+    let first = plan.samples.first().ok_or(LabError::EmptyPlan)?;
+    let sim = sim_config_of(s, &cell, first.joints_rad)?;
+    let mut settings = settings_of(s, &sim.tool);
+    // The plan's reach and elbow hold for the whole pass; the wrist flip is left to
+    // continuity, since the ready position sits on its boundary (θ₅ = 0).
+    settings.stance = arm::Stance {
+        reach: Some(plan.stance.reach),
+        elbow: Some(plan.stance.elbow),
+        wrist: None,
+    };
+    Ok(RunSetup {
+        arm: cell.arm(),
+        cell,
+        plan,
+        sim,
+        settings,
+    })
+}
