@@ -40,11 +40,12 @@ use arm::{
 use cell::BowlProfile;
 use nalgebra::Vector3;
 
-use crate::contact::tool_contact_gap;
+use crate::contact::unit_ring;
 use crate::error::{CheckFailure, CheckKind, PlanError};
 use crate::layout::Cell;
 use crate::request::Limits;
 use crate::samples::{CheckReport, Motion, Sample};
+use crate::tool::ContactShape;
 
 /// Tolerance on the pad's planned contact: it may sit this far (mm) below the surface.
 pub const CONTACT_TOLERANCE_MM: f64 = 0.01;
@@ -297,7 +298,9 @@ pub fn check_all(
         .map(|b| b.radius_mm)
         .fold(tool.contact_radius_mm(), f64::max);
     let mut first_clear: Option<PlanError> = None;
-    let mut points = Vec::with_capacity(64);
+    // The ring directions are the same for every sample: compute their sines once.
+    let pad_ring = unit_ring(16);
+    let body_ring = unit_ring(8);
     for s in samples {
         if s.motion == Motion::Hold || s.mirror_of.is_some() {
             continue;
@@ -313,12 +316,19 @@ pub fn check_all(
         if tcp.z.min(back.z) - rmax > h + 1.0 {
             continue;
         }
-        let (g, _) = tool_contact_gap(nominal, tool.contact, &tcp, &e1, &e2, 16);
         let allowed = if s.expected_contact {
             -CONTACT_TOLERANCE_MM
         } else {
             0.0
         };
+        // Only gaps below `floor` can change the outcome (a failure, or a new worst
+        // contact gap), so rim points that provably lie above it are not evaluated.
+        let floor = if s.expected_contact {
+            allowed.max(report.worst_contact_gap_mm)
+        } else {
+            allowed
+        };
+        let g = pad_gap_below(nominal, tool.contact, &tcp, &e1, &e2, &pad_ring, floor);
         if s.expected_contact && g < report.worst_contact_gap_mm {
             report.worst_contact_gap_mm = g;
         }
@@ -340,9 +350,14 @@ pub fn check_all(
                 ),
             ));
         }
-        points.clear();
-        tool.body_points(&tcp, &u, &e1, &e2, 8, &mut points);
-        for (b, p) in &points {
+        tool.for_each_body_point(&tcp, &u, &e1, &e2, &body_ring, |b, p| {
+            // Above the rim plane the gap is a distance to the rim's top face or one of
+            // its edges, so at least the height above that plane (and never negative):
+            // such a point can neither fail nor lower the least clearance when that
+            // height already reaches it, and its (libm hypot) gap is skipped.
+            if p.z >= h && p.z - h >= report.least_body_clearance.0 {
+                return;
+            }
             let g = crate::surface::gap(nominal, (p.x * p.x + p.y * p.y).sqrt(), p.z);
             if g < report.least_body_clearance.0 {
                 report.least_body_clearance = (g, s.time_s);
@@ -358,11 +373,11 @@ pub fn check_all(
                     -g,
                     format!(
                         "the {} is {:.3} mm inside the bowl's wood",
-                        tool.bodies[*b].name, -g
+                        tool.bodies[b].name, -g
                     ),
                 ));
             }
-        }
+        });
     }
     failures.extend(first_clear);
 
@@ -374,4 +389,79 @@ pub fn check_all(
         return Err(first);
     }
     Ok(report)
+}
+
+/// The contact shape's least gap (as [`crate::contact::tool_contact_gap_on_ring`]) where
+/// it is below `floor` (≤ 0), else some value ≥ `floor`.
+///
+/// Rim points at or above the rim plane (z ≥ H) have a gap of at least 0 ≥ `floor`
+/// ([`crate::surface::gap`] is a distance there), so they are not evaluated; every
+/// other point is evaluated exactly, hence a least gap below `floor` is returned exactly.
+fn pad_gap_below(
+    profile: &BowlProfile,
+    shape: ContactShape,
+    tcp: &Vector3<f64>,
+    e1: &Vector3<f64>,
+    e2: &Vector3<f64>,
+    ring: &[(f64, f64)],
+    floor: f64,
+) -> f64 {
+    let h = profile.depth();
+    let gap3 = |q: &Vector3<f64>| crate::surface::gap(profile, (q.x * q.x + q.y * q.y).sqrt(), q.z);
+    match shape {
+        ContactShape::Ball { radius_mm } => gap3(tcp) - radius_mm,
+        ContactShape::Pad { radius_mm } => {
+            debug_assert!(floor <= 0.0);
+            let mut best = if tcp.z >= h { f64::INFINITY } else { gap3(tcp) };
+            for &(c, s) in ring {
+                let q = tcp + (e1 * c + e2 * s) * radius_mm;
+                if q.z >= h {
+                    continue;
+                }
+                best = best.min(gap3(&q));
+            }
+            best
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::tool_contact_gap;
+    use cell::BowlDimensions;
+
+    /// Property: skipping rim points above the rim plane never changes the clearance
+    /// check's outcome: wherever the exact least pad gap (all 16 rim points and the
+    /// centre) is below the floor, `pad_gap_below` returns it bit for bit, and
+    /// elsewhere it returns a value at or above the floor. Poses on a grid over the
+    /// rim, its edge, the wall and the flat, tilted both ways.
+    #[test]
+    fn skipping_points_above_the_rim_keeps_the_pad_check_exact() {
+        let profile = BowlProfile::new(BowlDimensions::NOMINAL).unwrap();
+        let shape = ContactShape::Pad { radius_mm: 38.0 };
+        let ring = unit_ring(16);
+        let mut below = 0;
+        for pitch_deg in [0.0f64, 30.0, 60.0, 90.0, 120.0] {
+            let r = rotation_from_yaw_pitch_roll(0.0, pitch_deg.to_radians(), 0.0);
+            let m = r.matrix();
+            let (e1, e2): (Vector3<f64>, Vector3<f64>) = (m.column(1).into(), m.column(2).into());
+            for i in 0..=60 {
+                for k in 0..=40 {
+                    let tcp = Vector3::new(i as f64 * 4.0, 0.0, k as f64 * 5.0 - 10.0);
+                    let (exact, _) = tool_contact_gap(&profile, shape, &tcp, &e1, &e2, 16);
+                    for floor in [0.0, -0.01] {
+                        let got = pad_gap_below(&profile, shape, &tcp, &e1, &e2, &ring, floor);
+                        if exact < floor {
+                            below += 1;
+                            assert_eq!(got.to_bits(), exact.to_bits(), "{tcp} {pitch_deg}");
+                        } else {
+                            assert!(got >= floor, "{tcp} {pitch_deg}: {got}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(below > 100, "{below}");
+    }
 }

@@ -35,6 +35,8 @@ use crate::tool::ContactShape;
 const FLUSH_SIN: f64 = 0.087_155_742_747_658_17;
 /// Rim samples over φ ∈ [0, π] for the global search.
 const RIM_SCAN: usize = 24;
+/// Rim samples over φ ∈ [0, π] for the dense search of [`touch_over_edge`].
+const DENSE_SCAN: usize = 360;
 /// Tolerance on λ, mm.
 const LIFT_TOLERANCE_MM: f64 = 1e-7;
 
@@ -74,10 +76,30 @@ struct Rim<'a> {
     rho: f64,
 }
 
+/// `(sin φᵢ, cos φᵢ)` of the rim scan angles `φᵢ = π i / RIM_SCAN`, computed once per
+/// process: every cold contact solve scans them, and their values are exactly those
+/// [`arm::math::sin_cos`] gives, so a scan from the table equals one computed inline.
+fn scan_table() -> &'static [(f64, f64); RIM_SCAN + 1] {
+    static TABLE: std::sync::OnceLock<[(f64, f64); RIM_SCAN + 1]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut t = [(0.0, 1.0); RIM_SCAN + 1];
+        for (i, v) in t.iter_mut().enumerate() {
+            *v = arm::math::sin_cos(std::f64::consts::PI * i as f64 / RIM_SCAN as f64);
+        }
+        t
+    })
+}
+
 impl Rim<'_> {
     #[inline]
     fn at(&self, c: &Vector3<f64>, phi: f64) -> f64 {
         let (s, co) = arm::math::sin_cos(phi);
+        self.at_sin_cos(c, s, co)
+    }
+
+    /// [`Rim::at`] with `(sin φ, cos φ)` given.
+    #[inline]
+    fn at_sin_cos(&self, c: &Vector3<f64>, s: f64, co: f64) -> f64 {
         let q = Vector3::new(
             c.x + self.rho * co * self.w.x,
             self.rho * s,
@@ -125,17 +147,59 @@ impl Rim<'_> {
 
     /// Least gap over the scan points alone (each an exact gap value).
     fn scan_min(&self, c: &Vector3<f64>) -> f64 {
-        (0..=RIM_SCAN)
-            .map(|i| self.at(c, std::f64::consts::PI * i as f64 / RIM_SCAN as f64))
+        scan_table()
+            .iter()
+            .map(|&(s, co)| self.at_sin_cos(c, s, co))
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Global minimum over φ ∈ [0, π] for a rim whose gap has kinks (where the pad's
+    /// rim passes over the rim's inside edge the gap is a minimum of distances to two
+    /// faces, and parabolic steps stall on the ridge between them): a dense scan of
+    /// [`DENSE_SCAN`] points, then golden-section search, which needs only
+    /// unimodality, in the two intervals beside the best sample.
+    fn global_dense(&self, c: &Vector3<f64>) -> (f64, f64) {
+        let step = std::f64::consts::PI / DENSE_SCAN as f64;
+        let mut best = (0.0, f64::INFINITY);
+        for i in 0..=DENSE_SCAN {
+            let phi = step * i as f64;
+            let g = self.at(c, phi);
+            if g < best.1 {
+                best = (phi, g);
+            }
+        }
+        let (mut a, mut b) = (
+            (best.0 - step).max(0.0),
+            (best.0 + step).min(std::f64::consts::PI),
+        );
+        let k = 0.618_033_988_749_895;
+        let (mut x1, mut x2) = (b - k * (b - a), a + k * (b - a));
+        let (mut f1, mut f2) = (self.at(c, x1), self.at(c, x2));
+        while b - a > 1e-9 {
+            if f1 < f2 {
+                b = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = b - k * (b - a);
+                f1 = self.at(c, x1);
+            } else {
+                a = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = a + k * (b - a);
+                f2 = self.at(c, x2);
+            }
+        }
+        let (phi, g) = if f1 < f2 { (x1, f1) } else { (x2, f2) };
+        if g < best.1 { (phi, g) } else { best }
     }
 
     /// Global minimum over φ ∈ [0, π]: scan, then refine the best sample.
     fn global(&self, c: &Vector3<f64>) -> (f64, f64) {
         let mut best = (0.0, f64::INFINITY);
-        for i in 0..=RIM_SCAN {
+        for (i, &(s, co)) in scan_table().iter().enumerate() {
             let phi = std::f64::consts::PI * i as f64 / RIM_SCAN as f64;
-            let g = self.at(c, phi);
+            let g = self.at_sin_cos(c, s, co);
             if g < best.1 {
                 best = (phi, g);
             }
@@ -171,6 +235,32 @@ pub fn touch(
     shape: ContactShape,
     warm: Option<(f64, f64)>,
 ) -> Result<Touch, NoTouch> {
+    touch_with(profile, at, rotation, shape, warm, false)
+}
+
+/// [`touch`] for a pad passing over the rim's inside edge (Trajectory 1 in world
+/// mode): every rim search is the dense global one ([`DENSE_SCAN`] samples and a
+/// golden-section refinement) and no warm start is used, because there the pad's
+/// rim dips into the rim's top beside the edge, where the gap along the rim has
+/// kinks on which the local parabolic search stalls by up to tenths of a millimetre
+/// of lift — enough to make S_p's path jagged.
+pub fn touch_over_edge(
+    profile: &BowlProfile,
+    at: &PathPoint,
+    rotation: &Matrix3<f64>,
+    shape: ContactShape,
+) -> Result<Touch, NoTouch> {
+    touch_with(profile, at, rotation, shape, None, true)
+}
+
+fn touch_with(
+    profile: &BowlProfile,
+    at: &PathPoint,
+    rotation: &Matrix3<f64>,
+    shape: ContactShape,
+    warm: Option<(f64, f64)>,
+    dense: bool,
+) -> Result<Touch, NoTouch> {
     let s = Vector3::new(at.r, 0.0, at.z);
     let n = Vector3::new(at.normal_r, 0.0, at.normal_z);
     let rho = match shape {
@@ -196,6 +286,7 @@ pub fn touch(
     let evaluate = |lift: f64, phi_hint: Option<f64>| -> (f64, f64) {
         let c = c0 + n * lift;
         let (phi, g) = match phi_hint {
+            _ if dense => rim.global_dense(&c),
             Some(phi) => rim.refine(&c, phi),
             None => rim.global(&c),
         };
@@ -289,6 +380,20 @@ pub fn touch(
     })
 }
 
+/// `(cos aᵢ, sin aᵢ)` of the angles `aᵢ = 2π i / n`, `i = 0..n`: the unit circle the
+/// clearance checks sample, computed once per plan instead of once per sample (the
+/// values are exactly those [`arm::math::sin_cos`] gives for each angle, so the checks'
+/// points are bit for bit the same as when evaluated inline).
+pub fn unit_ring(n: usize) -> Vec<(f64, f64)> {
+    (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            let (s, c) = arm::math::sin_cos(a);
+            (c, s)
+        })
+        .collect()
+}
+
 /// The pad's (or ball's) minimum gap to `profile` for a tool at `tcp` with in-plane
 /// unit axes `e1`, `e2` (bowl frame, mm): `rim_points` samples on the pad rim plus
 /// the pad centre; for a ball, the gap of its centre minus its radius. Returns
@@ -301,13 +406,24 @@ pub fn tool_contact_gap(
     e2: &Vector3<f64>,
     rim_points: usize,
 ) -> (f64, Vector3<f64>) {
+    tool_contact_gap_on_ring(profile, shape, tcp, e1, e2, &unit_ring(rim_points))
+}
+
+/// [`tool_contact_gap`] with the rim's sample directions given as `(cos, sin)` pairs
+/// (from [`unit_ring`]): the pad rim point `i` is `tcp + ρ (e1 cᵢ + e2 sᵢ)`.
+pub fn tool_contact_gap_on_ring(
+    profile: &BowlProfile,
+    shape: ContactShape,
+    tcp: &Vector3<f64>,
+    e1: &Vector3<f64>,
+    e2: &Vector3<f64>,
+    ring: &[(f64, f64)],
+) -> (f64, Vector3<f64>) {
     match shape {
         ContactShape::Ball { radius_mm } => (gap3(profile, tcp) - radius_mm, *tcp),
         ContactShape::Pad { radius_mm } => {
             let mut best = (gap3(profile, tcp), *tcp);
-            for i in 0..rim_points {
-                let a = std::f64::consts::TAU * i as f64 / rim_points as f64;
-                let (s, c) = arm::math::sin_cos(a);
+            for &(c, s) in ring {
                 let q = tcp + (e1 * c + e2 * s) * radius_mm;
                 let g = gap3(profile, &q);
                 if g < best.0 {

@@ -186,13 +186,28 @@ impl Tool {
         rings: usize,
         out: &mut Vec<(usize, Vector3<f64>)>,
     ) {
+        let ring = crate::contact::unit_ring(rings);
+        self.for_each_body_point(tcp, u, e1, e2, &ring, |k, p| out.push((k, p)));
+    }
+
+    /// Calls `visit(body index, point)` for the points of [`Tool::body_points`], in
+    /// the same order, with the end circles' directions given as `(cos, sin)` pairs
+    /// from [`crate::contact::unit_ring`]; allocation-free for the per-sample checks.
+    #[inline]
+    pub fn for_each_body_point(
+        &self,
+        tcp: &Vector3<f64>,
+        u: &Vector3<f64>,
+        e1: &Vector3<f64>,
+        e2: &Vector3<f64>,
+        ring: &[(f64, f64)],
+        mut visit: impl FnMut(usize, Vector3<f64>),
+    ) {
         for (k, b) in self.bodies.iter().enumerate() {
             for along in [b.from_mm, b.to_mm] {
                 let c = tcp - u * along;
-                for i in 0..rings {
-                    let a = std::f64::consts::TAU * i as f64 / rings as f64;
-                    let (s, co) = arm::math::sin_cos(a);
-                    out.push((k, c + (e1 * co + e2 * s) * b.radius_mm));
+                for &(co, s) in ring {
+                    visit(k, c + (e1 * co + e2 * s) * b.radius_mm);
                 }
             }
         }

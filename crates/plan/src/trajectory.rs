@@ -33,7 +33,7 @@ use cell::BowlProfile;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::check::{self, fail};
-use crate::contact::{Touch, touch};
+use crate::contact::{Touch, touch, touch_over_edge};
 use crate::error::{CheckKind, PlanError};
 use crate::layout::Cell;
 use crate::request::{OrientationMode, PlanRequest, TrajectoryKind};
@@ -41,6 +41,14 @@ use crate::samples::{Event, Motion, Plan, Sample};
 use crate::surface::{PathPiece, SurfacePath, flatless_profile};
 use crate::timing::{quintic, quintic_duration};
 
+/// Where Trajectory 1's first contact lies on the rim's top face: this fraction of the
+/// rim width out from the inside edge. A quarter rather than the middle because the
+/// tilted pad touches with its lowest rim point, so S_p sits ρ·cos θ (33 mm at 30°)
+/// further out than the touching point; touching mid-rim put the arc approach's upper
+/// part beyond the A465's reach on the default cell (wrist centre 635.05 mm from the
+/// shoulder against 635), and 0.4 of the width still passed within σ_min 0.04 of
+/// the elbow's stretch singularity.
+const T1_RIM_TOP_FRACTION: f64 = 0.25;
 /// Knot spacing of the stop search along the path, mm.
 const STOP_GRID_MM: f64 = 1.0;
 /// Cartesian speed used to size straight-line moves, mm/s (assumption; the joint
@@ -189,7 +197,9 @@ impl ContactPath {
                 normal_z: -u.z,
                 piece: PathPiece::RimTop,
             };
-            return touch(self.path.profile(), &at, &r, self.shape, warm)
+            // No warm start here: see `touch_over_edge`.
+            let _ = warm;
+            return touch_over_edge(self.path.profile(), &at, &r, self.shape)
                 .map_err(|e| (p, e.gap_mm));
         }
         let (at, slope) = self.point(kind, p);
@@ -638,7 +648,10 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     let trajectory1 = matches!(request.kind, TrajectoryKind::Thesis1);
     // The surface the plan believes in: Trajectory 1 assumes no flat.
     let (planning, rim_top) = if trajectory1 {
-        (flatless_profile(&cell.bowl)?, 0.5 * cell.bowl.rim_width)
+        (
+            flatless_profile(&cell.bowl)?,
+            T1_RIM_TOP_FRACTION * cell.bowl.rim_width,
+        )
     } else {
         (nominal, 0.0)
     };
@@ -1007,7 +1020,7 @@ pub fn planning_profile(cell: &Cell, kind: TrajectoryKind) -> Result<BowlProfile
 /// Which path piece a plan's contact location is on at arc length `s` (for tests).
 pub fn piece_at(cell: &Cell, kind: TrajectoryKind, s: f64) -> Result<PathPiece, PlanError> {
     let rim_top = if matches!(kind, TrajectoryKind::Thesis1) {
-        0.5 * cell.bowl.rim_width
+        T1_RIM_TOP_FRACTION * cell.bowl.rim_width
     } else {
         0.0
     };
@@ -1058,6 +1071,46 @@ mod tests {
                 }
             }
             assert!(deg == 0.0 || checked > 400, "{checked}");
+        }
+    }
+
+    /// Property (Trajectory 1, world mode): sliding the pad's face over the rim's inside
+    /// edge is one smooth piece, not hundreds of stop-to-stop pieces. Before the dense
+    /// rim search the lift over the edge jittered by up to 0.3 mm between neighbouring
+    /// parameters, the corner detector stopped the motion at each jitter (≈ 300 pieces
+    /// of 0.02–0.1 s) and the joints exceeded the acceleration limit right after first
+    /// contact. The lift must also vary smoothly (second differences on the table grid
+    /// far below the jitter).
+    #[test]
+    fn trajectory_1_passes_over_the_rim_edge_without_stops() {
+        let dims = BowlDimensions::NOMINAL;
+        let profile = flatless_profile(&dims).unwrap();
+        let shape = crate::tool::ContactShape::Pad { radius_mm: 38.0 };
+        let cp = ContactPath::new(
+            SurfacePath::new(profile, T1_RIM_TOP_FRACTION * dims.rim_width),
+            OrientationMode::World,
+            30f64.to_radians(),
+            shape,
+            10.0,
+        )
+        .unwrap();
+        let pivots = cp
+            .pieces
+            .iter()
+            .filter(|p| p.kind == PieceKind::EdgePivot)
+            .count();
+        assert!(pivots <= 2, "{pivots} edge pieces");
+        assert!(cp.pieces.len() <= 5, "{} pieces", cp.pieces.len());
+        let n = 200;
+        let lifts: Vec<f64> = (0..=n)
+            .map(|i| {
+                let p = FRAC_PI_2 * i as f64 / n as f64;
+                cp.solve(PieceKind::EdgePivot, p, None).unwrap().lift_mm
+            })
+            .collect();
+        for w in lifts.windows(3) {
+            let d2 = w[2] - 2.0 * w[1] + w[0];
+            assert!(d2.abs() < 2e-3, "lift second difference {d2} mm");
         }
     }
 

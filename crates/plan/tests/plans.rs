@@ -116,18 +116,37 @@ fn trajectory_2_plans_on_the_default_cell_with_the_thesis_timeline() {
     assert!(p.report.closest_joint_limit.0 >= 0.05 && p.report.closest_singularity.0 >= 0.04);
 }
 
-/// Property: Trajectory 1 plans on the default cell. Known failure: right after first
-/// contact on top of the rim the joint-acceleration check refuses it (joint 3 at
-/// 2.18 rad/s² against 2.0 at t = 25.006 s): S_p's path over the rim's edge still has
-/// a turn the planner does not stop at.
+/// Property: Trajectory 1 plans on the default cell within the default joint speed
+/// (0.62 rad/s) and acceleration (2 rad/s²) limits, with continuous S_p velocity
+/// (bounded second differences, as for Trajectory 2), and its first contact is on
+/// the rim's top face.
 #[test]
-#[ignore = "known: trajectory 1 fails the joint-acceleration check just after first contact on the rim top"]
 fn trajectory_1_plans_on_the_default_cell() {
     let req = PlanRequest {
         kind: TrajectoryKind::Thesis1,
         ..PlanRequest::default()
     };
-    plan(&Cell::default(), &req).unwrap();
+    let cell = Cell::default();
+    let p = plan(&cell, &req).unwrap_or_else(|e| panic!("{e}"));
+    let dt = p.sample_period_s;
+    for w in p.samples.windows(3) {
+        let v = (w[1].joints_rad - w[0].joints_rad) / dt;
+        assert!(v.abs().max() <= 0.62 * (1.0 + 1e-9), "t {}", w[1].time_s);
+        let a = (w[2].joints_rad - w[1].joints_rad * 2.0 + w[0].joints_rad) / (dt * dt);
+        assert!(a.abs().max() <= 2.0 * (1.0 + 1e-9), "t {}", w[1].time_s);
+        let sa = (w[2].sp_mm - w[1].sp_mm * 2.0 + w[0].sp_mm) / (dt * dt);
+        assert!(sa.norm() < 2000.0, "t {}: {}", w[1].time_s, sa.norm());
+    }
+    let first = p
+        .samples
+        .iter()
+        .find(|s| s.event == Some(Event::ContactStart))
+        .and_then(|s| s.contact_mm)
+        .unwrap();
+    let c = first - cell.bowl_origin_mm();
+    let profile = cell.profile().unwrap();
+    assert!((c.z - profile.depth()).abs() < 1e-6, "{c}");
+    assert!(c.x.hypot(c.y) > profile.rim_radius(), "{c}");
 }
 
 /// Property: with the tool held at the angle to the local normal (u = Ry(−θ)·m), the
