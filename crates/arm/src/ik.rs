@@ -545,7 +545,9 @@ impl AnalyticIk {
                     m[(1, 1)],
                     m[(1, 2)],
                 );
-                for (theta4, theta5, theta6) in wrist_angles(&q, previous_kin[3], self.wrist_hold_sin) {
+                for (theta4, theta5, theta6) in
+                    wrist_angles(&q, previous_kin[3], self.wrist_hold_sin)
+                {
                     let kin = JointVector::from([theta1, theta2, theta3, theta4, theta5, theta6]);
                     let user = arm.to_user(&kin);
                     out[k] = IkCandidate {
@@ -577,11 +579,7 @@ fn wrist_angles(q: &Matrix3<f64>, previous_theta4: f64, hold_sin: f64) -> [(f64,
         let m02 = c4 * q[(0, 2)] + s4 * q[(1, 2)];
         let m10 = -s4 * q[(0, 0)] + c4 * q[(1, 0)];
         let m11 = -s4 * q[(0, 1)] + c4 * q[(1, 1)];
-        (
-            previous_theta4,
-            atan2(-m02, q[(2, 2)]),
-            atan2(m10, m11),
-        )
+        (previous_theta4, atan2(-m02, q[(2, 2)]), atan2(m10, m11))
     } else if s5 > WRIST_SINGULAR_SIN {
         (
             atan2(-q[(1, 2)], -q[(0, 2)]),

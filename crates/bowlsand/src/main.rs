@@ -4,6 +4,7 @@ mod dyn_cmd;
 mod io;
 mod kin;
 mod plan_cmd;
+mod run_cmd;
 mod sensor_cmd;
 
 use clap::{Parser, Subcommand};
@@ -18,6 +19,11 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run a sanding pass on the simulated cell (default: the thesis's best result).
+    Run(run_cmd::RunArgs),
+    /// Scenarios: show a complete scenario file.
+    #[command(subcommand)]
+    Scenario(run_cmd::ScenarioCommand),
     /// Kinematics of the arm: fk, ik, motor, joints.
     Kin(kin::KinArgs),
     /// Dynamics of the arm: rnea, mass, gravity, identify.
@@ -34,6 +40,8 @@ enum Command {
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     let code = match cli.command {
+        Command::Run(args) => run_cmd::run(args)?,
+        Command::Scenario(command) => run_cmd::scenario(&command)?,
         Command::Kin(args) => kin::run(args)?,
         Command::Plan(args) => plan_cmd::run(args)?,
         Command::Sensor(command) => sensor_cmd::run(&command)?,

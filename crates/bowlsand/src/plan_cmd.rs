@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 use clap::{Args, ValueEnum};
 use plan::{Cell, Mounting, OrientationMode, PlanRequest, TrajectoryKind};
 
@@ -58,27 +58,10 @@ pub enum MountingArg {
     Inverted,
 }
 
-/// Parses `1`, `2`, `spiral`, `spiral:T`, `passes:N`.
+/// Parses `1`, `2`, `spiral`, `spiral:T`, `passes:N` (as scenario files do).
 fn trajectory(s: &str) -> anyhow::Result<TrajectoryKind> {
-    Ok(match s {
-        "1" => TrajectoryKind::Thesis1,
-        "2" => TrajectoryKind::Thesis2,
-        "spiral" => TrajectoryKind::Spiral { turns: 4.0 },
-        _ => {
-            if let Some(t) = s.strip_prefix("spiral:") {
-                TrajectoryKind::Spiral {
-                    turns: t.parse().with_context(|| {
-                        format!("--trajectory {s}: `{t}` is not a number of turns")
-                    })?,
-                }
-            } else if let Some(n) = s.strip_prefix("passes:") {
-                TrajectoryKind::Passes(n.parse().with_context(|| {
-                    format!("--trajectory {s}: `{n}` is not a whole number of passes")
-                })?)
-            } else {
-                bail!("--trajectory {s}: expected 1, 2, spiral, spiral:TURNS or passes:N")
-            }
-        }
+    lab::scenario::parse_trajectory(s).with_context(|| {
+        format!("--trajectory {s}: expected 1, 2, spiral, spiral:TURNS (0 < TURNS ≤ 50) or passes:N (1 ≤ N ≤ 64)")
     })
 }
 

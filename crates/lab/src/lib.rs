@@ -7,13 +7,19 @@
 //! - [`runner`]: the closed loop on the simulated cell, logged every sample;
 //! - [`log`], [`metrics`], [`report`]: the log's CSV, Eq. 5.1 and the tables;
 //! - [`plots`] (feature `plots`): Fig. 5.2/5.3-style PNG and SVG and the sanding map;
-//! - [`mcap_log`] (feature `mcap`): the log as MCAP for Foxglove;
+//! - `mcap_log` (feature `mcap`): the log as MCAP for Foxglove;
+//! - [`outputs`]: a run written to a directory (log, scenario, report, figures);
 //! - [`fault`]: sensor faults injected between rig and controller.
 
 pub mod error;
 pub mod fault;
 pub mod log;
+#[cfg(feature = "mcap")]
+pub mod mcap_log;
 pub mod metrics;
+pub mod outputs;
+#[cfg(feature = "plots")]
+pub mod plots;
 pub mod report;
 pub mod runner;
 pub mod scenario;

@@ -114,7 +114,9 @@ pub fn csv_header() -> String {
     for j in 1..=6 {
         let _ = write!(h, ",v{j}");
     }
-    h.push_str(",expected_contact,contact,force_loop,true_f_x_n,true_f_y_n,true_f_z_n,status,event");
+    h.push_str(
+        ",expected_contact,contact,force_loop,true_f_x_n,true_f_y_n,true_f_z_n,status,event",
+    );
     h
 }
 
@@ -225,6 +227,9 @@ mod tests {
         let mut line = String::new();
         format_row(&row, &mut line);
         assert_eq!(line.matches(',').count(), csv_header().matches(',').count());
-        assert!(line.starts_with("1.500,") && line.ends_with(",running,centre\n"), "{line}");
+        assert!(
+            line.starts_with("1.500,") && line.ends_with(",running,centre\n"),
+            "{line}"
+        );
     }
 }

@@ -6,7 +6,9 @@
 //!   in the run (first to last sample with `|f|` above the contact threshold while
 //!   the plan expects contact or within 1 s of it, so offsets far from the bowl do
 //!   not count).
-//! - Peak `|f|`, contact losses (contact → no contact inside the detected window),
+//! - Peak `|f|`, contact losses (gaps of at least [`LOSS_MIN_S`] without contact
+//!   inside the detected window — shorter ones are the orbit's ripple crossing the
+//!   threshold, not the pad leaving the wood),
 //!   the share of the planned contact window spent in contact, time in contact.
 //! - The sanding map's coverage and removal spread (from the simulated cell).
 
@@ -16,6 +18,9 @@ use crate::log::LogRow;
 
 /// The thesis's RMSE window, s (§5, Eq. 5.1).
 pub const THESIS_WINDOW_S: (f64, f64) = (24.0, 46.0);
+
+/// Shortest gap in contact that counts as a contact loss, s.
+pub const LOSS_MIN_S: f64 = 0.02;
 
 /// How far outside the planned contact a detected contact still counts, s.
 const DETECTION_SLACK_S: f64 = 1.0;
@@ -61,7 +66,10 @@ pub fn rmse(rows: &[LogRow], t0: f64, t1: f64) -> Option<Rmse> {
     let mut sf = [0.0; 3];
     let mut n = 0usize;
     let (mut first, mut last) = (f64::NAN, f64::NAN);
-    for r in rows.iter().filter(|r| r.time_s >= t0 - eps && r.time_s <= t1 + eps) {
+    for r in rows
+        .iter()
+        .filter(|r| r.time_s >= t0 - eps && r.time_s <= t1 + eps)
+    {
         let (ep, ef) = (r.position_error(), r.force_error());
         for i in 0..3 {
             sp[i] += ep[i] * ep[i];
@@ -117,10 +125,18 @@ pub fn metrics(rows: &[LogRow], period_s: f64, removal: Option<RemovalStats>) ->
             .iter()
             .filter(|r| r.time_s >= a && r.time_s <= b)
             .collect();
-        losses = inside
-            .windows(2)
-            .filter(|w| w[0].contact && !w[1].contact)
-            .count() as u32;
+        let min_samples = (LOSS_MIN_S / period_s).round().max(1.0) as usize;
+        let mut gap = 0usize;
+        for r in inside {
+            if r.contact {
+                if gap >= min_samples {
+                    losses += 1;
+                }
+                gap = 0;
+            } else {
+                gap += 1;
+            }
+        }
     }
     let planned = rows.iter().filter(|r| r.expected_contact).count();
     let held = rows
@@ -178,7 +194,11 @@ mod tests {
             .map(|k| {
                 let t = k as f64 * 0.002;
                 let inside = (24.0..=46.0).contains(&t);
-                let ez = if inside { if k % 2 == 0 { 3.0 } else { -3.0 } } else { 100.0 };
+                let ez = if inside {
+                    if k % 2 == 0 { 3.0 } else { -3.0 }
+                } else {
+                    100.0
+                };
                 row(t, ez, if inside { -8.0 } else { 50.0 }, inside)
             })
             .collect();
@@ -197,7 +217,8 @@ mod tests {
 
     #[test]
     fn contact_losses_are_counted_inside_the_window() {
-        // Property: two gaps in contact are two losses; the share held drops by the gaps.
+        // Property: a 20 ms gap is a loss, a 10 ms one is ripple; the share held drops
+        // by both.
         let rows: Vec<LogRow> = (0..100)
             .map(|k| {
                 let mut r = row(k as f64 * 0.01, 0.0, -10.0, true);
@@ -206,7 +227,7 @@ mod tests {
             })
             .collect();
         let m = metrics(&rows, 0.01, None);
-        assert_eq!(m.contact_losses, 2);
+        assert_eq!(m.contact_losses, 1);
         assert!((m.planned_contact_held - 0.97).abs() < 1e-12);
         assert!(m.thesis_window.is_none(), "the run ends before 46 s");
     }

@@ -97,7 +97,10 @@ pub fn rmse_table(s: &Scenario, m: &Metrics) -> String {
     let (_, detected) = row_cells(s, m.contact_window.as_ref());
     let labels = [
         window_label(
-            &format!("thesis window {}–{} s", THESIS_WINDOW_S.0, THESIS_WINDOW_S.1),
+            &format!(
+                "thesis window {}–{} s",
+                THESIS_WINDOW_S.0, THESIS_WINDOW_S.1
+            ),
             m.thesis_window.as_ref(),
         ),
         window_label("detected contact", m.contact_window.as_ref()),
@@ -163,10 +166,7 @@ pub fn summary_lines(r: &RunRecord) -> Vec<String> {
         ));
     }
     match &r.stop {
-        Some(s) => lines.push(format!(
-            "SAFE STOP at {:.3} s: {}",
-            s.time_s, s.reason
-        )),
+        Some(s) => lines.push(format!("SAFE STOP at {:.3} s: {}", s.time_s, s.reason)),
         None => lines.push("pass completed".into()),
     }
     lines

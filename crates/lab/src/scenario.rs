@@ -236,8 +236,9 @@ impl Default for Scenario {
     fn default() -> Self {
         Scenario {
             name: "thesis-table-5.6-fo-pd".into(),
-            description: "The thesis's best result (Table 5.6): FO/PD on the sander, Trajectory 2, 30°"
-                .into(),
+            description:
+                "The thesis's best result (Table 5.6): FO/PD on the sander, Trajectory 2, 30°"
+                    .into(),
             bowl: BowlDimensions::NOMINAL,
             true_bowl: TrueBowlKind::Generated,
             true_bowl_seed: 1,
@@ -371,7 +372,13 @@ impl KeyKind {
                 format!("a number from {min} to {max}{u}")
             }
             KeyKind::Integer { min, max } => format!("a whole number from {min} to {max}"),
-            KeyKind::Choice(c) => format!("one of {}", c.iter().map(|s| format!("\"{s}\"")).collect::<Vec<_>>().join(", ")),
+            KeyKind::Choice(c) => format!(
+                "one of {}",
+                c.iter()
+                    .map(|s| format!("\"{s}\""))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
             KeyKind::Text => "a string".into(),
             KeyKind::Trajectory => {
                 "\"1\", \"2\", \"spiral\", \"spiral:TURNS\" or \"passes:N\" (N from 1 to 64)".into()
@@ -458,13 +465,21 @@ macro_rules! choice {
     };
 }
 
-choice!(LawKind, ["FO", "BW", "PI", "FOPI"], [LawKind::Fo, LawKind::Bw, LawKind::Pi, LawKind::Fopi]);
+choice!(
+    LawKind,
+    ["FO", "BW", "PI", "FOPI"],
+    [LawKind::Fo, LawKind::Bw, LawKind::Pi, LawKind::Fopi]
+);
 choice!(
     Compensation,
     ["tare", "model", "none"],
     [Compensation::Tare, Compensation::Model, Compensation::None]
 );
-choice!(ToolKind, ["sander", "btu", "none"], [ToolKind::Sander, ToolKind::Btu, ToolKind::None]);
+choice!(
+    ToolKind,
+    ["sander", "btu", "none"],
+    [ToolKind::Sander, ToolKind::Btu, ToolKind::None]
+);
 choice!(
     TrueBowlKind,
     ["generated", "nominal"],
@@ -473,12 +488,21 @@ choice!(
 choice!(
     Activation,
     ["from_start", "on_contact", "never"],
-    [Activation::FromStart, Activation::OnContact, Activation::Never]
+    [
+        Activation::FromStart,
+        Activation::OnContact,
+        Activation::Never
+    ]
 );
 choice!(
     FaultKind,
     ["none", "nan", "frozen", "spike"],
-    [FaultKind::None, FaultKind::Nan, FaultKind::Frozen, FaultKind::Spike]
+    [
+        FaultKind::None,
+        FaultKind::Nan,
+        FaultKind::Frozen,
+        FaultKind::Spike
+    ]
 );
 choice!(
     SetpointMode,
@@ -630,7 +654,7 @@ pub static KEYS: &[KeySpec] = &[
     KeySpec {
         key: "trajectory.joint_speed_rad_s",
         doc: "joint speed limit of the plan, rad/s (thesis 0.62; arm 3.14)",
-        kind: num(0.01, 3.14, "rad/s"),
+        kind: num(0.01, plan::request::ARM_MAX_JOINT_SPEED_RAD_S, "rad/s"),
         get: |s| Value::Number(s.joint_speed_rad_s),
         set: |s, v| s.joint_speed_rad_s = v.number(),
     },
@@ -791,7 +815,10 @@ pub static KEYS: &[KeySpec] = &[
     KeySpec {
         key: "controller.frozen_reading_ticks",
         doc: "identical sensor readings in a row that stop the pass (0 = off)",
-        kind: KeyKind::Integer { min: 0, max: 100_000 },
+        kind: KeyKind::Integer {
+            min: 0,
+            max: 100_000,
+        },
         get: |s| Value::Integer(i64::from(s.controller.frozen_reading_ticks)),
         set: |s, v| s.controller.frozen_reading_ticks = v.integer() as u32,
     },
@@ -1030,7 +1057,10 @@ mod tests {
         );
         assert!(m.contains("from 0.001 to 100 N/mm"), "{m}");
         let e = Scenario::from_toml_str("[controller]\nlaw = \"PID\"\n").unwrap_err();
-        assert!(e.to_string().contains("\"FO\", \"BW\", \"PI\", \"FOPI\""), "{e}");
+        assert!(
+            e.to_string().contains("\"FO\", \"BW\", \"PI\", \"FOPI\""),
+            "{e}"
+        );
         let e = Scenario::from_toml_str("[trajectory]\nkind = \"passes:0\"\n").unwrap_err();
         assert!(e.to_string().contains("trajectory.kind"), "{e}");
         let e = Scenario::from_toml_str("[sim]\nseed = 1.5\n").unwrap_err();

@@ -1,0 +1,89 @@
+//! The `bowlsand run` and `bowlsand scenario show` contract: exit codes, messages,
+//! files written.
+
+use std::process::Command;
+
+fn bowlsand(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_bowlsand"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn scenario_show_prints_a_file_that_runs_with_overrides() {
+    // Protects the round trip through the command line: `scenario show` prints a
+    // complete scenario; `run FILE --set …` reads it, applies the overrides, prints
+    // the RMSE table and the stop reason, writes the files and exits 1 (safe stop).
+    let (code, toml, _) = bowlsand(&["scenario", "show"]);
+    assert_eq!(code, 0);
+    assert!(
+        toml.contains("[controller]") && toml.contains("tau_s = 2.45"),
+        "{toml}"
+    );
+    let dir = std::env::temp_dir().join(format!("bowlsand-run-cli-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("s.toml");
+    std::fs::write(&file, &toml).unwrap();
+    let out = dir.join("out");
+    let (code, stdout, stderr) = bowlsand(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "fault.kind=frozen",
+        "--set",
+        "fault.at_s=0.5",
+        "--mcap",
+    ]);
+    assert_eq!(code, 1, "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("E_f^z (N)") && stdout.contains("SAFE STOP"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("× real time"), "{stdout}");
+    for f in [
+        "run.csv",
+        "scenario.toml",
+        "report.md",
+        "force.png",
+        "force.svg",
+        "run.mcap",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing: {stdout}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_scenarios_exit_2_naming_the_key() {
+    // Protects the error contract: an unknown key and an out-of-range override are
+    // refused with the key, where it was, and the allowed range; exit code 2.
+    let dir = std::env::temp_dir().join(format!("bowlsand-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("bad.toml");
+    std::fs::write(&file, "[controller]\ntau_s = 2.0\ngain = 1\n").unwrap();
+    let (code, _, stderr) = bowlsand(&["run", file.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("controller.gain") && stderr.contains("line 3"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = bowlsand(&["run", "--set", "controller.k_t=0"]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("controller.k_t") && stderr.contains("from 0.001 to 100 N/mm"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = bowlsand(&["scenario", "show", "nope"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("no built-in scenario `nope`"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
