@@ -34,6 +34,14 @@ pub enum LabError {
         /// Physics step, s.
         step_s: f64,
     },
+    /// A row of the thesis reproduction could not be run.
+    #[error("{row}: {reason}")]
+    Reproduction {
+        /// Which row ("Table 5.1 Test 2").
+        row: String,
+        /// Why.
+        reason: String,
+    },
     /// The plan has no samples.
     #[error("the plan has no samples")]
     EmptyPlan,

@@ -9,10 +9,13 @@
 //! - [`plots`] (feature `plots`): Fig. 5.2/5.3-style PNG and SVG and the sanding map;
 //! - `mcap_log` (feature `mcap`): the log as MCAP for Foxglove;
 //! - [`outputs`]: a run written to a directory (log, scenario, report, figures);
-//! - [`fault`]: sensor faults injected between rig and controller.
+//! - [`fault`]: sensor faults injected between rig and controller;
+//! - [`reproduce`], [`findings`], [`reproduction_report`]: the thesis's tables rerun
+//!   (issue 7), its findings checked, the agreement summarised.
 
 pub mod error;
 pub mod fault;
+pub mod findings;
 pub mod log;
 #[cfg(feature = "mcap")]
 pub mod mcap_log;
@@ -21,6 +24,8 @@ pub mod outputs;
 #[cfg(feature = "plots")]
 pub mod plots;
 pub mod report;
+pub mod reproduce;
+pub mod reproduction_report;
 pub mod runner;
 pub mod scenario;
 pub mod setup;

@@ -1,0 +1,475 @@
+//! The thesis's experiments, rerun on the simulated cell (issue 7): every RMSE row
+//! of its Chapter 5 and Appendix D tables as a built-in scenario, run in parallel,
+//! with the thesis's and our numbers side by side, the thesis's findings checked,
+//! and the agreement summarised.
+//!
+//! The rows come from `data/thesis_results.csv` (transcribed from the thesis and
+//! checked against its text, with its inconsistencies noted per row), compiled in.
+//! Each row becomes the default scenario with the row's parameters typed in as
+//! printed; what a row leaves out is assumed as [`ThesisRow::assumptions`] says.
+//! Rows with identical parameters (the thesis repeats some runs in several tables)
+//! are run once and share the result, except the repeated trials of Table 5.7, which
+//! differ in their noise seed as the real trials differed in their noise.
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use crate::error::LabError;
+use crate::metrics::Rmse;
+use crate::runner::{RunRecord, run};
+use crate::scenario::{Activation, LawKind, Scenario, ToolKind};
+
+/// The thesis's RMSE rows as transcribed (CSV, with a header).
+pub static THESIS_RESULTS_CSV: &str = include_str!("../../../data/thesis_results.csv");
+
+/// The tables the cell's unmeasured parameters are fitted on (issue 7).
+pub const FIT_TABLES: [&str; 3] = ["5.1", "5.4", "5.6"];
+
+/// One RMSE row of the thesis with its parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThesisRow {
+    /// Table, e.g. "5.1" or "D.2".
+    pub table: String,
+    /// Row label as printed, e.g. "Test 3".
+    pub row: String,
+    /// Controller as printed: "FO/PD", "BW/PD", "PI/PD", "FOPI/PD", "PD".
+    pub controller: String,
+    /// "sander", "btu" or "none".
+    pub tool: String,
+    /// Trajectory 1 or 2.
+    pub trajectory: u8,
+    /// Contact angle, degrees.
+    pub angle_deg: f64,
+    /// S_f x, y, z, N (absent for the force-off row).
+    pub sf_n: Option<[f64; 3]>,
+    /// KP_p, V/deg.
+    pub kp_p: f64,
+    /// KD_p, V·s/deg.
+    pub kd_p: f64,
+    /// KP_f x and z.
+    pub kp_f: Option<(f64, f64)>,
+    /// KI_f.
+    pub ki_f: Option<f64>,
+    /// τ, s.
+    pub tau_s: Option<f64>,
+    /// Butterworth pass-band edge as printed.
+    pub fp: Option<f64>,
+    /// K_t, N/mm.
+    pub k_t: Option<f64>,
+    /// The thesis's RMSEs E_p^x, E_p^z (mm), E_f^x, E_f^z (N).
+    pub rmse: [Option<f64>; 4],
+    /// The transcription's note.
+    pub note: String,
+}
+
+fn opt(field: &str) -> Result<Option<f64>, String> {
+    if field.trim().is_empty() {
+        Ok(None)
+    } else {
+        field
+            .trim()
+            .parse()
+            .map(Some)
+            .map_err(|_| format!("`{field}` is not a number"))
+    }
+}
+
+/// Parses the CSV of [`THESIS_RESULTS_CSV`]'s layout.
+pub fn parse_rows(text: &str) -> Result<Vec<ThesisRow>, String> {
+    let mut rows = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.splitn(22, ',').collect();
+        let at = |e: String| format!("thesis results line {}: {e}", i + 1);
+        if f.len() < 21 {
+            return Err(at(format!("{} fields, expected 22", f.len())));
+        }
+        let num = |k: usize| opt(f[k]).map_err(at);
+        let need = |k: usize, name: &str| {
+            num(k)?.ok_or_else(|| at(format!("{name} is missing")))
+        };
+        let sf = match (num(6)?, num(7)?, num(8)?) {
+            (Some(x), Some(y), Some(z)) => Some([x, y, z]),
+            _ => None,
+        };
+        let kp_f = match (num(11)?, num(12)?) {
+            (Some(x), Some(z)) => Some((x, z)),
+            _ => None,
+        };
+        rows.push(ThesisRow {
+            table: f[0].into(),
+            row: f[1].into(),
+            controller: f[2].into(),
+            tool: f[3].into(),
+            trajectory: need(4, "trajectory")? as u8,
+            angle_deg: need(5, "angle")?,
+            sf_n: sf,
+            kp_p: need(9, "kp_p")?,
+            kd_p: need(10, "kd_p")?,
+            kp_f,
+            ki_f: num(13)?,
+            tau_s: num(14)?,
+            fp: num(15)?,
+            k_t: num(16)?,
+            rmse: [num(17)?, num(18)?, num(19)?, num(20)?],
+            note: f.get(21).map_or("", |s| s.trim()).into(),
+        });
+    }
+    Ok(rows)
+}
+
+/// Every row of the thesis's tables (compiled in).
+pub fn thesis_rows() -> Vec<ThesisRow> {
+    // The compiled-in file is checked by this crate's tests; an error here cannot
+    // happen at run time, so it yields no rows rather than a panic.
+    parse_rows(THESIS_RESULTS_CSV).unwrap_or_default()
+}
+
+impl ThesisRow {
+    /// `Table 5.1 Test 2`.
+    pub fn label(&self) -> String {
+        format!("Table {} {}", self.table, self.row)
+    }
+
+    /// The row's scenario: `base` with the row's parameters typed in.
+    pub fn scenario(&self, base: &Scenario) -> Scenario {
+        let mut s = base.clone();
+        s.name = format!("table-{}-{}", self.table, self.row)
+            .to_lowercase()
+            .replace([' ', '(', ')'], "-")
+            .replace("--", "-")
+            .trim_end_matches('-')
+            .to_string();
+        s.description = format!("{}: {}", self.label(), self.controller);
+        s.tool = ToolKind::from_name(&self.tool);
+        s.trajectory = if self.trajectory == 1 {
+            plan::TrajectoryKind::Thesis1
+        } else {
+            plan::TrajectoryKind::Thesis2
+        };
+        s.angle_deg = self.angle_deg;
+        if let Some(sf) = self.sf_n {
+            s.sf_n = sf;
+        }
+        let c = &mut s.controller;
+        c.kp_p = self.kp_p;
+        c.kd_p = self.kd_p;
+        if let Some(k) = self.k_t {
+            c.k_t = k;
+        }
+        if let Some((x, z)) = self.kp_f {
+            c.kp_f_x = x;
+            c.kp_f_z = z;
+        }
+        if let Some(ki) = self.ki_f {
+            c.ki_f = ki;
+        }
+        if let Some(t) = self.tau_s {
+            c.tau_s = t;
+        }
+        if let Some(fp) = self.fp {
+            c.fp = fp;
+        }
+        match self.controller.as_str() {
+            "BW/PD" => c.law = LawKind::Bw,
+            "PI/PD" => c.law = LawKind::Pi,
+            "FOPI/PD" => c.law = LawKind::Fopi,
+            "PD" => c.activation = Activation::Never,
+            _ => c.law = LawKind::Fo,
+        }
+        if self.table == "5.7" && self.row == "Trial 2" {
+            s.sim_seed = base.sim_seed + 1;
+        }
+        s
+    }
+
+    /// What the row leaves out and the scenario assumes.
+    pub fn assumptions(&self) -> Vec<String> {
+        let mut a = Vec::new();
+        if !self.note.is_empty() {
+            a.push(format!("transcription note: {}", self.note));
+        }
+        if self.controller == "BW/PD" {
+            a.push("f_p taken in rad/s, the unit of the thesis's Simulink block (see control::FrequencyUnit)".into());
+        }
+        if self.controller == "PI/PD" && self.tau_s.is_some() {
+            a.push("the τ printed for a PI row is not used: PI has no filter".into());
+        }
+        if self.controller == "PD" {
+            a.push("force loop off, no bowl on the chuck; the sander stays mounted".into());
+        }
+        if self.table == "5.7" && self.row == "Trial 2" {
+            a.push("a second trial: the same run with the next noise seed".into());
+        }
+        a
+    }
+}
+
+/// A row and what the simulated cell gave for it.
+#[derive(Clone, Debug)]
+pub struct RowResult {
+    /// The thesis's row.
+    pub row: ThesisRow,
+    /// The scenario run.
+    pub scenario: Scenario,
+    /// Simulated RMSEs over the thesis's window, E_p^x, E_p^z, E_f^x, E_f^z.
+    pub simulated: [Option<f64>; 4],
+    /// Why the run stopped early, if it did.
+    pub stop: Option<String>,
+    /// Whether this result is shared with an identical earlier row.
+    pub shared_with: Option<String>,
+}
+
+fn cells(r: &Option<Rmse>) -> [Option<f64>; 4] {
+    match r {
+        Some(r) => [
+            Some(r.position_mm[0]),
+            Some(r.position_mm[2]),
+            Some(r.force_n[0]),
+            Some(r.force_n[2]),
+        ],
+        None => [None; 4],
+    }
+}
+
+/// The scenario's identity for sharing runs: everything but its name and text.
+fn key(s: &Scenario) -> String {
+    let mut k = s.clone();
+    k.name.clear();
+    k.description.clear();
+    k.to_toml()
+}
+
+/// Runs the rows of `tables` (all when empty) on `jobs` threads; `progress` gets
+/// (runs done, runs in all) after each run.
+pub fn reproduce(
+    base: &Scenario,
+    tables: &[String],
+    jobs: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<RowResult>, LabError> {
+    let rows: Vec<ThesisRow> = thesis_rows()
+        .into_iter()
+        .filter(|r| tables.is_empty() || tables.iter().any(|t| *t == r.table))
+        .collect();
+    let scenarios: Vec<Scenario> = rows.iter().map(|r| r.scenario(base)).collect();
+    // One run per distinct scenario.
+    let mut unique: Vec<usize> = Vec::new();
+    let mut run_of: Vec<usize> = Vec::with_capacity(rows.len());
+    for (i, s) in scenarios.iter().enumerate() {
+        match unique.iter().position(|&u| key(&scenarios[u]) == key(s)) {
+            Some(p) => run_of.push(p),
+            None => {
+                run_of.push(unique.len());
+                unique.push(i);
+            }
+        }
+    }
+    let results: Vec<Mutex<Option<Result<RunRecord, LabError>>>> =
+        unique.iter().map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let total = unique.len();
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, 64) {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    if k >= total {
+                        break;
+                    }
+                    let r = run(&scenarios[unique[k]], None, &mut |_| {});
+                    if let Ok(mut slot) = results[k].lock() {
+                        *slot = Some(r);
+                    }
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                }
+            });
+        }
+    });
+    let mut records: Vec<Result<RunRecord, LabError>> = Vec::with_capacity(total);
+    for m in results {
+        let slot = m.into_inner().ok().flatten();
+        records.push(slot.unwrap_or(Err(LabError::EmptyPlan)));
+    }
+    let mut out = Vec::with_capacity(rows.len());
+    for (i, row) in rows.into_iter().enumerate() {
+        let k = run_of[i];
+        let first = unique[k];
+        let record = match &records[k] {
+            Ok(r) => r,
+            Err(e) => {
+                return Err(LabError::Reproduction {
+                    row: row.label(),
+                    reason: e.to_string(),
+                });
+            }
+        };
+        out.push(RowResult {
+            simulated: cells(&record.metrics.thesis_window),
+            stop: record.stop.map(|s| s.reason.to_string()),
+            shared_with: (first != i).then(|| out_label(&out, first)),
+            scenario: scenarios[i].clone(),
+            row,
+        });
+    }
+    Ok(out)
+}
+
+fn out_label(out: &[RowResult], i: usize) -> String {
+    out.get(i).map_or_else(String::new, |r| r.row.label())
+}
+
+/// Spearman's rank correlation of paired samples (average ranks for ties); `None`
+/// with fewer than three pairs or no spread.
+pub fn spearman(pairs: &[(f64, f64)]) -> Option<f64> {
+    if pairs.len() < 3 {
+        return None;
+    }
+    let ranks = |v: Vec<f64>| -> Vec<f64> {
+        let mut idx: Vec<usize> = (0..v.len()).collect();
+        idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+        let mut r = vec![0.0; v.len()];
+        let mut i = 0;
+        while i < idx.len() {
+            let mut j = i;
+            while j + 1 < idx.len() && v[idx[j + 1]] == v[idx[i]] {
+                j += 1;
+            }
+            let avg = (i + j) as f64 / 2.0 + 1.0;
+            for &k in &idx[i..=j] {
+                r[k] = avg;
+            }
+            i = j + 1;
+        }
+        r
+    };
+    let a = ranks(pairs.iter().map(|p| p.0).collect());
+    let b = ranks(pairs.iter().map(|p| p.1).collect());
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let cov: f64 = a.iter().zip(&b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
+    let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
+    (va > 0.0 && vb > 0.0).then(|| cov / (va * vb).sqrt())
+}
+
+/// Agreement of simulated with thesis cells over a set of rows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Agreement {
+    /// Cells compared.
+    pub cells: usize,
+    /// Median of simulated / thesis per metric E_p^x, E_p^z, E_f^x, E_f^z.
+    pub median_ratio: [Option<f64>; 4],
+    /// Share of cells within a factor of 2, 0–1.
+    pub within_factor_2: f64,
+    /// Spearman's rank correlation over the position cells (x and z pooled).
+    pub spearman_position: Option<f64>,
+    /// Spearman's rank correlation over the force cells (x and z pooled).
+    pub spearman_force: Option<f64>,
+}
+
+/// The agreement over `results` (module docs; issue 7's measures).
+pub fn agreement<'a>(results: impl IntoIterator<Item = &'a RowResult>) -> Agreement {
+    let mut per: [Vec<f64>; 4] = Default::default();
+    let (mut pos, mut force) = (Vec::new(), Vec::new());
+    let (mut n, mut within) = (0usize, 0usize);
+    for r in results {
+        for m in 0..4 {
+            if let (Some(t), Some(s)) = (r.row.rmse[m], r.simulated[m]) {
+                if t > 0.0 && s.is_finite() {
+                    let ratio = s / t;
+                    per[m].push(ratio);
+                    n += 1;
+                    if (0.5..=2.0).contains(&ratio) {
+                        within += 1;
+                    }
+                    if m < 2 {
+                        pos.push((t, s));
+                    } else {
+                        force.push((t, s));
+                    }
+                }
+            }
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let k = v.len();
+        Some(if k % 2 == 1 {
+            v[k / 2]
+        } else {
+            0.5 * (v[k / 2 - 1] + v[k / 2])
+        })
+    };
+    Agreement {
+        cells: n,
+        median_ratio: [
+            median(&mut per[0]),
+            median(&mut per[1]),
+            median(&mut per[2]),
+            median(&mut per[3]),
+        ],
+        within_factor_2: if n > 0 {
+            within as f64 / n as f64
+        } else {
+            0.0
+        },
+        spearman_position: spearman(&pos),
+        spearman_force: spearman(&force),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_thesis_row_is_read_with_its_numbers() {
+        // Property: the compiled-in CSV parses to the thesis's 39 rows, and a few
+        // cells read back as printed (Table 5.6: 1.7, 2.4, 5.7, 3.9 at K_t 0.25).
+        let rows = parse_rows(THESIS_RESULTS_CSV).unwrap();
+        assert_eq!(rows.len(), 39);
+        let best = rows.iter().find(|r| r.table == "5.6").unwrap();
+        assert_eq!(best.rmse, [Some(1.7), Some(2.4), Some(5.7), Some(3.9)]);
+        assert_eq!(best.k_t, Some(0.25));
+        let no_bowl = rows.iter().find(|r| r.tool == "none").unwrap();
+        assert_eq!(no_bowl.rmse[2], None);
+        assert!(parse_rows("h\n5.1,x,FO/PD\n").unwrap_err().contains("line 2"));
+    }
+
+    #[test]
+    fn rows_become_scenarios_with_their_parameters() {
+        // Property: a row's printed parameters land in the scenario's keys.
+        let rows = thesis_rows();
+        let base = Scenario::default();
+        let bw = rows.iter().find(|r| r.controller == "BW/PD").unwrap();
+        let s = bw.scenario(&base);
+        assert_eq!(s.controller.law, LawKind::Bw);
+        assert_eq!(s.controller.fp, 6.3);
+        assert_eq!(s.controller.k_t, 3.33);
+        let t1 = rows.iter().find(|r| r.trajectory == 1).unwrap().scenario(&base);
+        assert_eq!(t1.trajectory, plan::TrajectoryKind::Thesis1);
+        let pd = rows.iter().find(|r| r.controller == "PD").unwrap().scenario(&base);
+        assert_eq!(pd.controller.activation, Activation::Never);
+        assert_eq!(pd.tool, ToolKind::None);
+        let names: Vec<String> = rows.iter().map(|r| r.scenario(&base).name).collect();
+        assert!(names.iter().all(|n| !n.contains(' ')));
+    }
+
+    #[test]
+    fn spearman_is_one_for_monotone_and_minus_one_for_reversed() {
+        // Property: rank correlation depends only on order; ties share ranks.
+        let up: Vec<(f64, f64)> = (0..6).map(|i| (i as f64, (i as f64).exp())).collect();
+        assert!((spearman(&up).unwrap() - 1.0).abs() < 1e-12);
+        let down: Vec<(f64, f64)> = up.iter().map(|&(a, b)| (a, -b)).collect();
+        assert!((spearman(&down).unwrap() + 1.0).abs() < 1e-12);
+        assert!(spearman(&[(1.0, 1.0), (2.0, 2.0)]).is_none());
+        assert!(spearman(&[(1.0, 3.0), (2.0, 3.0), (3.0, 3.0)]).is_none());
+    }
+}

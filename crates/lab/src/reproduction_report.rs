@@ -1,0 +1,221 @@
+//! The reproduction's tables: per thesis table, each row's parameters and its four
+//! RMSE cells as `thesis | simulated`, cells off by more than a factor of 2 marked
+//! `*` and explained below the table; then the agreement on the fit and held-out
+//! sets and the findings. As aligned text and as Markdown.
+
+use std::fmt::Write as _;
+
+use crate::findings::Finding;
+use crate::reproduce::{Agreement, FIT_TABLES, RowResult, agreement};
+
+const METRICS: [&str; 4] = ["E_p^x (mm)", "E_p^z (mm)", "E_f^x (N)", "E_f^z (N)"];
+
+/// The parameters a row varies, in the thesis's names.
+pub fn params(r: &RowResult) -> String {
+    let c = &r.scenario.controller;
+    let row = &r.row;
+    let mut p = vec![row.controller.clone(), format!("{}", row.tool)];
+    if row.trajectory == 1 {
+        p.push("T1".into());
+    }
+    if row.angle_deg != 30.0 {
+        p.push(format!("{}°", row.angle_deg));
+    }
+    if let Some(k) = row.k_t {
+        p.push(format!("K_t {k}"));
+    }
+    match row.controller.as_str() {
+        "FO/PD" => p.push(format!("τ {}", c.tau_s)),
+        "BW/PD" => p.push(format!("f_p {}", c.fp)),
+        "PI/PD" => p.push(format!("KP_f {}/{} KI_f {}", c.kp_f_x, c.kp_f_z, c.ki_f)),
+        "FOPI/PD" => p.push(format!(
+            "KP_f {}/{} KI_f {} τ {}",
+            c.kp_f_x, c.kp_f_z, c.ki_f, c.tau_s
+        )),
+        _ => {}
+    }
+    if row.kp_p != 7.5 || row.kd_p != 0.02 {
+        p.push(format!("KP_p {} KD_p {}", row.kp_p, row.kd_p));
+    }
+    p.join(" ")
+}
+
+fn cell(t: Option<f64>, s: Option<f64>) -> (String, bool) {
+    let f = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.1}"));
+    let off = matches!((t, s), (Some(t), Some(s)) if t > 0.0 && !(0.5..=2.0).contains(&(s / t)));
+    (
+        format!("{} | {}{}", f(t), f(s), if off { "*" } else { "" }),
+        off,
+    )
+}
+
+/// Why a row's cell may disagree: the thesis's own numbers for the same parameters
+/// elsewhere, or the run's stop.
+fn reason(r: &RowResult, all: &[RowResult], metric: usize) -> String {
+    if let Some(stop) = &r.stop {
+        return format!("the simulated pass ended in the safe stop ({stop})");
+    }
+    let twins: Vec<String> = all
+        .iter()
+        .filter(|o| {
+            o.row.label() != r.row.label()
+                && o.scenario.controller == r.scenario.controller
+                && o.scenario.tool == r.scenario.tool
+                && o.scenario.trajectory == r.scenario.trajectory
+                && o.scenario.angle_deg == r.scenario.angle_deg
+                && o.row.rmse[metric] != r.row.rmse[metric]
+        })
+        .map(|o| {
+            format!(
+                "{} prints {}",
+                o.row.label(),
+                o.row.rmse[metric].map_or("—".into(), |v| format!("{v}"))
+            )
+        })
+        .collect();
+    if !twins.is_empty() {
+        return format!(
+            "the thesis's own number is noisy: the same parameters give {} elsewhere ({})",
+            r.row.rmse[metric].map_or("—".into(), |v| format!("{v}")),
+            twins.join(", ")
+        );
+    }
+    if !r.row.note.is_empty() {
+        return format!("see the row's note: {}", r.row.note);
+    }
+    "the cell's fitted parameters do not carry to this row's regime".into()
+}
+
+fn tables_in_order(results: &[RowResult]) -> Vec<String> {
+    let mut t: Vec<String> = Vec::new();
+    for r in results {
+        if !t.contains(&r.row.table) {
+            t.push(r.row.table.clone());
+        }
+    }
+    t
+}
+
+/// The per-table text (module docs).
+pub fn tables_text(results: &[RowResult]) -> String {
+    let mut out = String::new();
+    for table in tables_in_order(results) {
+        let rows: Vec<&RowResult> = results.iter().filter(|r| r.row.table == table).collect();
+        let _ = writeln!(out, "\nTable {table}   (thesis | simulated; * beyond a factor of 2)");
+        let pw = rows.iter().map(|r| params(r).chars().count()).max().unwrap_or(0);
+        let lw = rows.iter().map(|r| r.row.row.chars().count()).max().unwrap_or(0);
+        let _ = writeln!(
+            out,
+            "  {:lw$}  {:pw$}  {:>14} {:>14} {:>14} {:>14}",
+            "row", "parameters", METRICS[0], METRICS[1], METRICS[2], METRICS[3]
+        );
+        let mut notes = Vec::new();
+        for r in &rows {
+            let mut line = format!("  {:lw$}  {:pw$}", r.row.row, params(r));
+            for m in 0..4 {
+                let (c, off) = cell(r.row.rmse[m], r.simulated[m]);
+                let _ = write!(line, " {c:>14}");
+                if off {
+                    notes.push(format!(
+                        "    * {} {}: {}",
+                        r.row.row,
+                        METRICS[m],
+                        reason(r, results, m)
+                    ));
+                }
+            }
+            if let Some(s) = &r.shared_with {
+                let _ = write!(line, "  (same run as {s})");
+            }
+            let _ = writeln!(out, "{line}");
+        }
+        for n in notes {
+            let _ = writeln!(out, "{n}");
+        }
+    }
+    out
+}
+
+/// The agreement lines for the fit and held-out sets.
+pub fn agreement_lines(results: &[RowResult]) -> Vec<String> {
+    let fit: Vec<&RowResult> = results
+        .iter()
+        .filter(|r| FIT_TABLES.contains(&r.row.table.as_str()))
+        .collect();
+    let held: Vec<&RowResult> = results
+        .iter()
+        .filter(|r| !FIT_TABLES.contains(&r.row.table.as_str()))
+        .collect();
+    let line = |name: &str, a: Agreement| {
+        let m = |v: Option<f64>| v.map_or("—".into(), |x| format!("{x:.2}"));
+        format!(
+            "{name}: {} cells; median simulated/thesis E_p^x {} E_p^z {} E_f^x {} E_f^z {}; {:.0} % within a factor of 2; Spearman position {}, force {}",
+            a.cells,
+            m(a.median_ratio[0]),
+            m(a.median_ratio[1]),
+            m(a.median_ratio[2]),
+            m(a.median_ratio[3]),
+            100.0 * a.within_factor_2,
+            m(a.spearman_position),
+            m(a.spearman_force)
+        )
+    };
+    vec![
+        line(
+            &format!("fit set (Tables {})", FIT_TABLES.join(", ")),
+            agreement(fit),
+        ),
+        line("held-out set (every other table)", agreement(held)),
+    ]
+}
+
+/// The whole reproduction as Markdown.
+pub fn markdown(results: &[RowResult], findings: &[Finding], figure: Option<&str>) -> String {
+    let mut out = String::from("# The thesis's experiments on the simulated cell\n\n");
+    out.push_str("Each RMSE cell is `thesis | simulated`; `*` marks a factor of 2 or more.\n");
+    for table in tables_in_order(results) {
+        let _ = writeln!(out, "\n## Table {table}\n");
+        let _ = writeln!(out, "| row | parameters | {} | assumptions |", METRICS.join(" | "));
+        let _ = writeln!(out, "|---|---|---|---|---|---|---|");
+        for r in results.iter().filter(|r| r.row.table == table) {
+            let cells: Vec<String> = (0..4).map(|m| cell(r.row.rmse[m], r.simulated[m]).0).collect();
+            let mut a = r.row.assumptions();
+            if let Some(s) = &r.shared_with {
+                a.push(format!("same run as {s}"));
+            }
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} |",
+                r.row.row,
+                params(r),
+                cells.join(" | "),
+                a.join("; ")
+            );
+        }
+        for r in results.iter().filter(|r| r.row.table == table) {
+            for m in 0..4 {
+                if cell(r.row.rmse[m], r.simulated[m]).1 {
+                    let _ = writeln!(
+                        out,
+                        "\n- {} {}: {}",
+                        r.row.row,
+                        METRICS[m],
+                        reason(r, results, m)
+                    );
+                }
+            }
+        }
+    }
+    out.push_str("\n## Agreement\n\n");
+    for l in agreement_lines(results) {
+        let _ = writeln!(out, "- {l}");
+    }
+    out.push_str("\n## Findings\n\n");
+    for f in findings {
+        let _ = writeln!(out, "- {}", f.line());
+    }
+    if let Some(fig) = figure {
+        let _ = writeln!(out, "\n![tuned controllers]({fig})");
+    }
+    out
+}
