@@ -273,12 +273,19 @@ impl BowlProfile {
         let fr = r.min(self.a);
         let mut best_d2 = (r - fr) * (r - fr) + z * z;
         let mut best = (fr, 0.0, 0.0, 1.0, ProfileSegment::Flat);
-        // Wall ellipse.
-        let (wr, wz, wnr, wnz) = self.closest_on_wall(r, z);
-        let d2 = (r - wr) * (r - wr) + (z - wz) * (z - wz);
-        if d2 < best_d2 {
-            best_d2 = d2;
-            best = (wr, wz, wnr, wnz, ProfileSegment::Wall);
+        // Wall ellipse. It lies in the box a ≤ r ≤ R, 0 ≤ z ≤ H, so its distance is at
+        // least the distance to that box; when the flat is already no farther, the wall
+        // cannot win (ties go to the flat) and its Newton iteration is skipped: this is
+        // the common case of a pad pressing on the bottom.
+        let box_r = (self.a - r).max(r - self.rim).max(0.0);
+        let box_z = (-z).max(z - self.depth).max(0.0);
+        if best_d2 > box_r * box_r + box_z * box_z {
+            let (wr, wz, wnr, wnz) = self.closest_on_wall(r, z);
+            let d2 = (r - wr) * (r - wr) + (z - wz) * (z - wz);
+            if d2 < best_d2 {
+                best_d2 = d2;
+                best = (wr, wz, wnr, wnz, ProfileSegment::Wall);
+            }
         }
         // Rim top z = H, R ≤ r ≤ R + w.
         let tr = r.clamp(self.rim, self.outer);
@@ -361,6 +368,11 @@ impl BowlProfile {
                 let inv = 1.0 / (ns * ns + nc * nc).sqrt();
                 (ns * inv, nc * inv)
             };
+            // Pinned at an end of the quadrant (the foot is the flat's edge or the rim):
+            // every further step would clamp to the same point.
+            if ns == s && nc == c {
+                break;
+            }
             s = ns;
             c = nc;
             // Quadratic convergence: the error left after a step of 1e-6 rad is ~1e-12 rad
@@ -385,7 +397,8 @@ impl BowlProfile {
         if s == 0.0 && c == 0.0 {
             return std::f64::consts::FRAC_PI_2;
         }
-        s.atan2(c)
+        // arm's atan2 (a few ulp, no libm call): the removal map asks this per pad point.
+        arm::math::atan2(s, c)
     }
 }
 

@@ -40,7 +40,16 @@ struct Row {
     radius: f64,
     /// Area of each cell, mm².
     cell_area: f64,
+    /// Azimuthal pitch `2π/count`, rad.
+    pitch: f64,
+    /// `(sin, cos)` of half the pitch: steps `sin(Δθ/2)` from cell to cell by rotation.
+    half_pitch: (f64, f64),
 }
+
+/// Most cells one deposit's kernel can cover before [`RemovalMap::deposit_volume`]
+/// falls back from its one-pass weight buffer to two passes (a kernel of radius ≈ 2
+/// cells covers ≈ 13; the sander's default covers ≈ 12 cells of 5 mm).
+const KERNEL_CELLS: usize = 64;
 
 /// Removal-depth statistics over the inner surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,12 +113,15 @@ impl RemovalMap {
                 radius_at_meridian(&profile, &arc, hi),
             );
             let ring = TAU * (hi - lo) * (r0 + 4.0 * radius + r1) / 6.0;
+            let pitch = TAU / count as f64;
             rows.push(Row {
                 start,
                 count,
                 centre,
                 radius,
                 cell_area: ring / count as f64,
+                pitch,
+                half_pitch: (0.5 * pitch).sin_cos(),
             });
             start += count;
         }
@@ -174,55 +186,96 @@ impl RemovalMap {
         let r = r.max(0.0);
         let theta = theta.rem_euclid(TAU);
         let h2 = kernel_radius * kernel_radius;
+        let inv_h2 = 1.0 / h2;
         let j_lo = ((m - kernel_radius) / self.cell_size).floor().max(0.0) as usize;
         let j_hi = (((m + kernel_radius) / self.cell_size).floor().max(0.0) as usize)
             .min(self.rows.len() - 1);
-        // Pass 1: Σ weight·area; pass 2: add weight·volume/Σ.
+        // One pass stores (cell, weight) and Σ weight·area; a second scales by
+        // volume/Σ. Kernels wider than the buffer (not the sander's) walk the cells twice.
+        let mut buffer = [(0usize, 0.0f64); KERNEL_CELLS];
+        let mut used = 0usize;
+        let mut overflow = false;
         let mut total = 0.0;
-        for pass in 0..2 {
-            let scale = if pass == 1 { volume / total } else { 0.0 };
-            for j in j_lo..=j_hi {
-                let row = self.rows[j];
-                let dm = row.centre - m;
-                let rest = h2 - dm * dm;
-                if rest <= 0.0 {
+        for j in j_lo..=j_hi {
+            let row = self.rows[j];
+            let dm = row.centre - m;
+            let rest = h2 - dm * dm;
+            if rest <= 0.0 {
+                continue;
+            }
+            let rr = 4.0 * r * row.radius;
+            // Cells with 4·r·r_j·sin²(Δθ/2) < h² − Δm² are in reach: |Δθ| < 2·asin(√x).
+            // asin(y) ≤ tan(asin y) = y/√(1 − y²) bounds that by 2√(x/(1 − x)) without a
+            // libm call (tight for the small x of a kernel off the pole); cells the bound
+            // lets in beyond the kernel get zero weight below.
+            let x = if rr > 0.0 { rest / rr } else { 2.0 };
+            let half = if x >= 0.5 {
+                std::f64::consts::PI
+            } else {
+                (2.0 * (x / (1.0 - x)).sqrt()).min(std::f64::consts::PI)
+            };
+            let i_lo = ((theta - half) / row.pitch - 0.5).ceil() as i64;
+            let i_hi = ((theta + half) / row.pitch - 0.5).floor() as i64;
+            let n = (i_hi - i_lo + 1).clamp(0, row.count as i64);
+            // sin and cos of half the first cell's offset, then rotated by half a pitch
+            // per cell (a few ulp of drift over a kernel's dozen cells).
+            let (mut sh, mut ch) =
+                arm::math::sin_cos(0.5 * ((i_lo as f64 + 0.5) * row.pitch - theta));
+            let (sp, cp) = row.half_pitch;
+            // Cell index wrapped into the row once, then stepped (no division per cell).
+            let mut i = i_lo.rem_euclid(row.count as i64) as usize;
+            for _ in 0..n {
+                let this = i;
+                i += 1;
+                if i == row.count {
+                    i = 0;
+                }
+                let d2 = dm * dm + rr * sh * sh;
+                let (nsh, nch) = (sh * cp + ch * sp, ch * cp - sh * sp);
+                sh = nsh;
+                ch = nch;
+                let q = 1.0 - d2 * inv_h2;
+                if q <= 0.0 {
                     continue;
                 }
-                let pitch = TAU / row.count as f64;
-                let rr = 4.0 * r * row.radius;
-                let x = if rr > 0.0 { rest / rr } else { 2.0 };
-                let half = if x >= 1.0 {
-                    std::f64::consts::PI
+                let w = q * q;
+                total += w * row.cell_area;
+                if used < KERNEL_CELLS {
+                    buffer[used] = (row.start + this, w);
+                    used += 1;
                 } else {
-                    2.0 * x.sqrt().asin()
-                };
-                let i_lo = ((theta - half) / pitch - 0.5).ceil() as i64;
-                let i_hi = ((theta + half) / pitch - 0.5).floor() as i64;
-                let n = (i_hi - i_lo + 1).clamp(0, row.count as i64);
-                for k in 0..n {
-                    let idx = i_lo + k;
-                    let dth = (idx as f64 + 0.5) * pitch - theta;
-                    let sh = (0.5 * dth).sin();
-                    let d2 = dm * dm + rr * sh * sh;
-                    let q = 1.0 - d2 / h2;
-                    if q <= 0.0 {
-                        continue;
-                    }
-                    let w = q * q;
-                    let i = idx.rem_euclid(row.count as i64) as usize;
-                    if pass == 0 {
-                        total += w * row.cell_area;
-                    } else {
-                        self.depth[row.start + i] += w * scale;
-                    }
+                    overflow = true;
                 }
             }
-            if pass == 0 && total <= 0.0 {
-                let j = ((m / self.cell_size) as usize).min(self.rows.len() - 1);
-                let row = self.rows[j];
-                let i = ((theta / (TAU / row.count as f64)) as usize).min(row.count - 1);
-                self.depth[row.start + i] += volume / row.cell_area;
-                return;
+        }
+        if total <= 0.0 {
+            // No cell centre in reach: the containing cell takes it all.
+            let j = ((m / self.cell_size) as usize).min(self.rows.len() - 1);
+            let row = self.rows[j];
+            let i = ((theta / row.pitch) as usize).min(row.count - 1);
+            self.depth[row.start + i] += volume / row.cell_area;
+            return;
+        }
+        let scale = volume / total;
+        if !overflow {
+            for &(idx, w) in &buffer[..used] {
+                self.depth[idx] += w * scale;
+            }
+            return;
+        }
+        for j in j_lo..=j_hi {
+            let row = self.rows[j];
+            let dm = row.centre - m;
+            if h2 - dm * dm <= 0.0 {
+                continue;
+            }
+            let rr = 4.0 * r * row.radius;
+            for i in 0..row.count {
+                let sh = (0.5 * ((i as f64 + 0.5) * row.pitch - theta)).sin();
+                let q = 1.0 - (dm * dm + rr * sh * sh) * inv_h2;
+                if q > 0.0 {
+                    self.depth[row.start + i] += q * q * scale;
+                }
             }
         }
     }
@@ -241,8 +294,9 @@ impl RemovalMap {
             let Some(m) = self.meridian(p.segment, p.profile_r, p.profile_z) else {
                 continue;
             };
-            let theta = p.surface_point.y.atan2(p.surface_point.x);
-            let r = p.surface_point.x.hypot(p.surface_point.y);
+            let (x, y) = (p.surface_point.x, p.surface_point.y);
+            let theta = arm::math::atan2(y, x);
+            let r = (x * x + y * y).sqrt();
             self.deposit_volume(
                 m,
                 r,

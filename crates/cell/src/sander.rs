@@ -390,6 +390,7 @@ impl SanderContact {
                 cell.radial,
                 cell.dr,
                 cell.dt,
+                cell.reach,
                 a,
             ) else {
                 continue;
@@ -414,6 +415,7 @@ impl SanderContact {
                         cell.radial,
                         0.5 * cell.dr,
                         0.5 * cell.dt,
+                        0.5 * cell.reach,
                         0.25 * a,
                     ) {
                         sum.accumulate(&sub);
@@ -519,7 +521,8 @@ impl CellResult {
 }
 
 /// Contact of one pad cell centred at pad offset `(x, y)` with radial direction
-/// `radial`, widths `dr × dt` and area `area` (see the module docs).
+/// `radial`, widths `dr × dt`, half-spread `reach = ½√(dr² + dt²)` (mm) and area `area`
+/// (see the module docs).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn cell_contact<S: BowlSurface + ?Sized>(
@@ -531,6 +534,7 @@ fn cell_contact<S: BowlSurface + ?Sized>(
     radial: (f64, f64),
     dr: f64,
     dt: f64,
+    reach: f64,
     area: f64,
 ) -> Option<CellResult> {
     let (cs, ss) = f.spin;
@@ -539,7 +543,6 @@ fn cell_contact<S: BowlSurface + ?Sized>(
     let v_local = f.v_orbit + Vector3::new(-f.spin_rate * ry, f.spin_rate * rx, 0.0);
     let arm = f.rm * local;
     let p_x = f.centre + arm;
-    let reach = 0.5 * (dr * dr + dt * dt).sqrt();
     let s = bowl.query_within(&p_x, reach)?;
     let pen = -s.signed_distance;
     let n = s.normal;

@@ -434,6 +434,9 @@ impl TrueBowl {
     /// `band` plus the largest possible waviness (so the point is surely farther out).
     #[inline]
     fn level_within(&self, p: &Point3<f64>, band: f64) -> Option<LevelSample> {
+        if p.z <= 0.0 {
+            return self.level_within_flat(p, band);
+        }
         let r = (p.x * p.x + p.y * p.y).sqrt();
         let (c1, s1) = if r > 1e-12 {
             let ir = 1.0 / r;
@@ -479,8 +482,44 @@ impl TrueBowl {
         if d_map - self.wave_bound > band * (1.0 + self.slope_bound) && d_map > self.wave_bound {
             return None;
         }
-        // Waviness displaces the mapped surface along its normal by W evaluated at the
-        // base point x_b = p − d_map·n (so W's curvature adds no error at distance).
+        // Waviness displaces the mapped surface along its normal by W at the base point.
+        Some(self.waved(p, n_map, d_map, foot))
+    }
+
+    /// [`Self::level_within`] for `z ≤ 0` (at and below the flat, where a pressed pad
+    /// spends most of its time): the blend `s(z/H)` and its slope vanish there, so the
+    /// out-of-round map is the identity (`ε = 0`, `∇ψ = ∇d_nom`, a unit vector) and the
+    /// harmonics, the map's gradient and its normalisation drop out. Same formulas as the
+    /// general case with `ε = ε_z = ε_θ = 0`.
+    #[inline]
+    fn level_within_flat(&self, p: &Point3<f64>, band: f64) -> Option<LevelSample> {
+        let r = (p.x * p.x + p.y * p.y).sqrt();
+        let (c1, s1) = if r > 1e-12 {
+            let ir = 1.0 / r;
+            (p.x * ir, p.y * ir)
+        } else {
+            (1.0, 0.0)
+        };
+        let foot = self.profile.closest(r, p.z);
+        let n_map = Vector3::new(foot.normal_r * c1, foot.normal_r * s1, foot.normal_z);
+        let d_map = foot.signed_distance;
+        if d_map - self.wave_bound > band * (1.0 + self.slope_bound) && d_map > self.wave_bound {
+            return None;
+        }
+        Some(self.waved(p, n_map, d_map, foot))
+    }
+
+    /// The waviness applied to the out-of-round surface: `φ = d_map − W(x_b)`,
+    /// `∇φ = n_map − (∇W at x_b, tangential part)`, with the base point
+    /// `x_b = p − d_map·n_map` (so W's curvature adds no error at distance).
+    #[inline(always)]
+    fn waved(
+        &self,
+        p: &Point3<f64>,
+        n_map: Vector3<f64>,
+        d_map: f64,
+        foot: ProfileFoot,
+    ) -> LevelSample {
         let base = p - n_map * d_map;
         let (mut w_sum, mut w_grad) = (0.0, Vector3::zeros());
         for wv in &self.parts.waves {
@@ -489,9 +528,11 @@ impl TrueBowl {
             w_grad += wv.wave_vector * (wv.amplitude * cs);
         }
         let w_tan = w_grad - n_map * n_map.dot(&w_grad);
-        let phi = d_map - w_sum;
-        let grad = n_map - w_tan;
-        Some(LevelSample { phi, grad, foot })
+        LevelSample {
+            phi: d_map - w_sum,
+            grad: n_map - w_tan,
+            foot,
+        }
     }
 
     /// Refined closest point, signed distance and normal at `p` (bowl frame, mm); see the

@@ -361,3 +361,100 @@ fn wood_bands_modulate_contact() {
         "Preston coefficient under the pad {lo}..{hi}"
     );
 }
+
+/// The true bowl answered by its refined (Newton-projected) closest point instead of the
+/// one-evaluation query the contact model uses: the independent truth for the test below.
+struct RefinedQuery<'a>(&'a TrueBowl);
+
+impl BowlSurface for RefinedQuery<'_> {
+    fn query(&self, p: &Point3<f64>) -> cell::SurfaceSample {
+        self.0.closest_point(p)
+    }
+    fn wood_at(&self, p: &Point3<f64>) -> WoodProperties {
+        self.0.wood_at(p)
+    }
+    fn world_from_bowl(&self) -> &Pose {
+        self.0.world_from_bowl()
+    }
+    fn profile(&self) -> &cell::BowlProfile {
+        self.0.profile()
+    }
+}
+
+/// The contact wrench the simulator uses (the fast one-evaluation query, with its
+/// shortcuts on the flat and for points surely out of reach) matches the wrench from the
+/// refined closest-point query within 1 % of the normal force or 0.05 N, over the flat
+/// bottom, the wall, tilted partial contacts and a pad straddling the rim, over an
+/// orbit and several bowls; out of contact both are exactly zero.
+#[test]
+fn fast_contact_matches_refined_query() {
+    let mut fast = SanderContact::new(SanderModel::default()).unwrap();
+    let mut exact = SanderContact::new(SanderModel::default()).unwrap();
+    let mut worst: f64 = 0.0;
+    for seed in [1, 4, 9] {
+        let bowl = TrueBowl::generate(
+            BowlDimensions::NOMINAL,
+            Pose::translation(600.0, 0.0, 0.0),
+            &TrueBowlVariation::default(),
+            seed,
+        )
+        .unwrap();
+        let refined = RefinedQuery(&bowl);
+        let depth = bowl.parts().dimensions.depth;
+        let rim = 0.5 * bowl.parts().dimensions.rim_diameter;
+        // (bowl-frame surface point near, tilt about world y (deg), press (mm)).
+        let cases = [
+            (Point3::new(20.0, 0.0, 0.0), 0.0f64, 0.5),  // flat bottom
+            (Point3::new(30.0, 10.0, 0.0), 3.0, 1.0),    // flat, pad over the wall's foot
+            (Point3::new(120.0, 0.0, 40.0), 0.0, 0.6),   // wall, full face
+            (Point3::new(-90.0, 60.0, 70.0), 0.0, 0.4),  // wall, elsewhere
+            (Point3::new(120.0, 0.0, 40.0), 10.0, -4.0), // wall, tilted edge contact
+            (Point3::new(60.0, 0.0, 5.0), 5.0, -1.0),    // lower wall, tilted
+            (Point3::new(rim + 8.0, 0.0, depth), 0.0, 0.5), // straddling the rim
+        ];
+        for (at, tilt_deg, press) in cases {
+            let (closest, normal) = to_world(&bowl, &bowl.closest_point(&at));
+            let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
+            let dir = tilt * -normal;
+            for k in 0..8 {
+                let t = k as f64 * 7.5e-3 / 8.0;
+                let tool = ToolState {
+                    linear_velocity: Vector3::new(3.0, -2.0, 1.0),
+                    angular_velocity: Vector3::new(0.01, 0.02, -0.01),
+                    ..ToolState::at_rest(pose(closest + dir * press, dir), t)
+                };
+                let f = *fast.evaluate(&bowl, &tool);
+                let e = *exact.evaluate(&refined, &tool);
+                assert!(
+                    e.normal_force > 0.5,
+                    "case {at:?} tilt {tilt_deg}: no contact"
+                );
+                let tol = 0.01 * e.normal_force + 0.05;
+                assert!(
+                    (f.normal_force - e.normal_force).abs() <= tol
+                        && (f.force - e.force).norm() <= tol,
+                    "case {at:?} tilt {tilt_deg} press {press}: fast {:?} vs refined {:?}",
+                    f.force,
+                    e.force
+                );
+                worst = worst.max((f.normal_force - e.normal_force).abs() / e.normal_force);
+            }
+            // Lifted clear of the surface: exactly no contact, on both.
+            let off = ToolState::at_rest(pose(closest - dir * 20.0, dir), 0.0);
+            assert_eq!(
+                *fast.evaluate(&bowl, &off),
+                cell::sander::ContactWrench::NONE,
+                "case {at:?} lifted"
+            );
+            assert_eq!(
+                *exact.evaluate(&refined, &off),
+                cell::sander::ContactWrench::NONE
+            );
+            assert!(fast.points().iter().all(|p| p.pressure == 0.0));
+        }
+    }
+    eprintln!(
+        "worst relative normal-force difference {:.4} %",
+        100.0 * worst
+    );
+}
