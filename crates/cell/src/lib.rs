@@ -8,7 +8,8 @@
 //! - [`btu`]: the ball transfer unit's contact;
 //! - [`removal`]: material removal by Preston's law on a grid over the bowl;
 //! - [`chuck`]: the vacuum chuck's holding capacity and slip events;
-//! - [`sensor`]: the JR3 force-torque sensor model and its calibration chain;
+//! - [`sensor`]: the JR3 force-torque sensor model and its ADC, through `hw`'s calibration
+//!   (`hw` is a peer below `sim`; the one copy of Table 3.1 lives there);
 //! - [`calibration`]: least-squares gain/offset fits from static weights;
 //! - [`gravity`]: tool gravity compensation and mass/COM estimation;
 //! - [`rng`]: the seeded PRNG (re-exported from `arm`, shared by every simulated random choice).

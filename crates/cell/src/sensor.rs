@@ -23,72 +23,24 @@
 //! # Signal chain (per sample)
 //!
 //! `true wrench + noise (seeded Gaussian) → internal low-pass (JR3 filter choice) →
-//! recorded value f_rec = gain·F + offset (Eq. 3.2–3.4) → channel voltages
-//! C = K⁻¹·f_rec (K: Table 3.1) → 16-bit ADC over ±10 V (the NI USB-6210 / Q8 inputs) →
-//! raw counts`. [`CalibrationChain::raw_to_newtons`] inverts it:
-//! `C = counts·10 V/32768, f_rec = K·C, F = (f_rec − offset)/gain`. The ±10 V inputs
-//! span the sensor's range: 200 N on z records ≈ 86 N ≈ 8.6 V, 100 N on x/y ≈ 4.5 V.
-//! The moment rows of K are taken in N·m; moments are N·mm in the API.
+//! channel voltages c = C⁻¹·(g ∘ F + o) → 16-bit ADC over ±10 V (the NI USB-6210 / Q8
+//! inputs) → raw counts`, where `C` (Table 3.1), `g` and `o` (Eq. 3.2–3.4) are the one
+//! calibration of the project, [`hw::ForceCalibration`] (this crate keeps no copy of
+//! the matrix). [`CalibrationChain::raw_to_newtons`] inverts the chain:
+//! `c = counts·10 V/32768`, `F = (C·c − o) ⊘ g`. The ±10 V inputs span the sensor's
+//! range: 200 N on z records ≈ 86 N ≈ 8.6 V, 100 N on x/y ≈ 4.5 V, 10 N·m ≈ 1 V.
+//! Moments are N·mm in the API (hw converts to the matrix's N·m).
 
-use nalgebra::{Matrix3, Matrix6, Point3, UnitQuaternion, Vector3, Vector6};
+use hw::ForceCalibration;
+use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3, Vector6};
 
 use crate::error::{CellError, in_range, non_negative, positive};
 use crate::rng::SplitMix64;
-
-/// The 6×6 calibration matrix of thesis Table 3.1 (rows Fx, Fy, Fz, Mx, My, Mz;
-/// columns C1…C6), as supplied by JR3 for the thesis's unit.
-pub const THESIS_CALIBRATION_MATRIX: [[f64; 6]; 6] = [
-    [10.0, -0.267, 0.092, -0.606, -0.007, 0.663],
-    [-0.049, 10.0, 0.226, 0.056, -0.323, 0.011],
-    [-0.049, 0.078, 10.0, -0.207, 0.285, 0.418],
-    [0.065, -0.189, -0.056, 10.0, 1.397, -0.121],
-    [0.091, 0.003, 0.073, 1.277, 10.0, -0.111],
-    [-0.11, -0.038, 0.295, 0.106, 0.102, 10.0],
-];
 
 /// Standard gravity vector, world frame, mm/s².
 pub const GRAVITY_MM_S2: Vector3<f64> = Vector3::new(0.0, 0.0, -9810.0);
 
 pub use arm::wrench::Wrench;
-
-/// Recorded = gain·applied + offset for one axis (thesis Eq. 3.2–3.4).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AxisGain {
-    /// Gain, recorded per applied (dimensionless).
-    pub gain: f64,
-    /// Offset, N (N·m for moment axes).
-    pub offset: f64,
-}
-
-/// The thesis's per-axis corrections: Fx 0.444/0.094 (Eq. 3.3), Fy 0.419/0.010 (Eq. 3.4),
-/// Fz 0.432/0.038 (Eq. 3.2). The thesis gives none for moments; we assume the mean force
-/// gain 0.4317 and no offset.
-pub const THESIS_AXIS_GAINS: [AxisGain; 6] = [
-    AxisGain {
-        gain: 0.444,
-        offset: 0.094,
-    },
-    AxisGain {
-        gain: 0.419,
-        offset: 0.010,
-    },
-    AxisGain {
-        gain: 0.432,
-        offset: 0.038,
-    },
-    AxisGain {
-        gain: 0.4317,
-        offset: 0.0,
-    },
-    AxisGain {
-        gain: 0.4317,
-        offset: 0.0,
-    },
-    AxisGain {
-        gain: 0.4317,
-        offset: 0.0,
-    },
-];
 
 /// Raw channel values of one sample.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -99,56 +51,39 @@ pub struct RawReading {
     pub overload: bool,
 }
 
-/// Calibration matrix, per-axis gains and the ADC: newtons ⇄ raw counts.
+/// The sensor's output stage: the calibration ([`hw::ForceCalibration`]: matrix, gains,
+/// offsets) and the ADC: newtons ⇄ raw counts.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CalibrationChain {
-    matrix: Matrix6<f64>,
-    inverse: Matrix6<f64>,
-    gains: [AxisGain; 6],
+    calibration: ForceCalibration,
     full_scale_volts: f64,
 }
 
 const COUNTS_HALF: f64 = 32768.0;
 
 impl CalibrationChain {
-    /// The thesis's chain: Table 3.1, Eq. 3.2–3.4, 16-bit ADC over ±10 V.
+    /// The thesis's chain: [`ForceCalibration::thesis_jr3`] (Table 3.1, Eq. 3.2–3.4),
+    /// 16-bit ADC over ±10 V.
     pub fn thesis() -> Self {
-        Self::new(THESIS_CALIBRATION_MATRIX, THESIS_AXIS_GAINS, 10.0)
-            .unwrap_or_else(|_| unreachable!("the thesis matrix is invertible"))
+        Self {
+            calibration: ForceCalibration::thesis_jr3(),
+            full_scale_volts: 10.0,
+        }
     }
 
-    /// A chain from a calibration matrix (must be invertible), per-axis gains (non-zero,
-    /// finite) and the ADC's full-scale voltage (> 0 V).
-    pub fn new(
-        matrix: [[f64; 6]; 6],
-        gains: [AxisGain; 6],
-        full_scale_volts: f64,
-    ) -> Result<Self, CellError> {
+    /// A chain from a calibration (validated by [`ForceCalibration::new`]) and the ADC's
+    /// full-scale voltage (> 0 V).
+    pub fn new(calibration: ForceCalibration, full_scale_volts: f64) -> Result<Self, CellError> {
         positive("ADC full scale (V)", full_scale_volts, "V")?;
-        let m = Matrix6::from_fn(|i, j| matrix[i][j]);
-        if m.iter().any(|v| !v.is_finite()) {
-            return Err(CellError::BadData(
-                "calibration matrix has a non-finite entry".into(),
-            ));
-        }
-        for g in &gains {
-            if !g.gain.is_finite() || g.gain.abs() < 1e-9 || !g.offset.is_finite() {
-                return Err(CellError::OutOfRange {
-                    name: "axis gain",
-                    value: g.gain,
-                    allowed: "finite and non-zero, with a finite offset".into(),
-                });
-            }
-        }
-        let inverse = m
-            .try_inverse()
-            .ok_or_else(|| CellError::BadData("calibration matrix is singular".into()))?;
         Ok(Self {
-            matrix: m,
-            inverse,
-            gains,
+            calibration,
             full_scale_volts,
         })
+    }
+
+    /// The calibration the channels go through.
+    pub fn calibration(&self) -> &ForceCalibration {
+        &self.calibration
     }
 
     /// Volts per ADC count.
@@ -156,33 +91,14 @@ impl CalibrationChain {
         self.full_scale_volts / COUNTS_HALF
     }
 
-    /// Channel voltages C for a wrench in the sensor frame (N, N·mm):
-    /// `C = K⁻¹·(gain·F + offset)`, moments in N·m inside.
-    pub fn newtons_to_volts(&self, w: &Wrench) -> Vector6<f64> {
-        let v = w.to_vector();
-        let rec = Vector6::from_fn(|i, _| {
-            let unit = if i < 3 { 1.0 } else { 1e-3 };
-            self.gains[i].gain * v[i] * unit + self.gains[i].offset
-        });
-        self.inverse * rec
-    }
-
-    /// Wrench (N, N·mm) from channel voltages: `F = (K·C − offset)/gain`.
-    pub fn volts_to_newtons(&self, c: &Vector6<f64>) -> Wrench {
-        let rec = self.matrix * c;
-        Wrench::from_vector(&Vector6::from_fn(|i, _| {
-            let unit = if i < 3 { 1.0 } else { 1e3 };
-            (rec[i] - self.gains[i].offset) / self.gains[i].gain * unit
-        }))
-    }
-
-    /// Raw counts for a wrench: voltages quantised by the 16-bit ADC (round to nearest,
+    /// Raw counts for a wrench (sensor frame, N, N·mm): the channel voltages
+    /// [`ForceCalibration::channels`] quantised by the 16-bit ADC (round to nearest,
     /// saturating at −32768/32767, which sets `overload`).
     pub fn newtons_to_raw(&self, w: &Wrench) -> RawReading {
-        let c = self.newtons_to_volts(w);
+        let c = self.calibration.channels(w);
         let mut out = RawReading::default();
-        for i in 0..6 {
-            let x = (c[i] / self.volts_per_count()).round();
+        for (i, volts) in c.iter().enumerate() {
+            let x = (volts / self.volts_per_count()).round();
             let q = if x.is_nan() {
                 0.0
             } else {
@@ -194,20 +110,21 @@ impl CalibrationChain {
         out
     }
 
-    /// The wrench (sensor frame, N, N·mm) a raw reading stands for.
+    /// The wrench (sensor frame, N, N·mm) a raw reading stands for:
+    /// [`ForceCalibration::wrench`] of the counts' voltages.
     pub fn raw_to_newtons(&self, raw: &RawReading) -> Wrench {
-        let c = Vector6::from_fn(|i, _| raw.counts[i] as f64 * self.volts_per_count());
-        self.volts_to_newtons(&c)
+        let c: [f64; 6] = std::array::from_fn(|i| raw.counts[i] as f64 * self.volts_per_count());
+        self.calibration.wrench(&c)
     }
 
     /// The resolution of each axis: the change one count on its own channel makes, N
     /// (N·mm for moments).
     pub fn resolution(&self) -> Vector6<f64> {
-        let zero = self.volts_to_newtons(&Vector6::zeros()).to_vector();
+        let zero = self.calibration.wrench(&[0.0; 6]).to_vector();
         Vector6::from_fn(|i, _| {
-            let mut c = Vector6::zeros();
+            let mut c = [0.0; 6];
             c[i] = self.volts_per_count();
-            (self.volts_to_newtons(&c).to_vector()[i] - zero[i]).abs()
+            (self.calibration.wrench(&c).to_vector()[i] - zero[i]).abs()
         })
     }
 }
@@ -520,7 +437,7 @@ mod tests {
 
     proptest! {
         /// Property: newtons → raw → newtons returns the wrench within one count's
-        /// resolution (calibration chain round trip).
+        /// resolution (calibration chain round trip through hw's calibration and the ADC).
         #[test]
         fn calibration_chain_round_trip(
             fx in -100.0f64..100.0, fy in -100.0f64..100.0, fz in -200.0f64..200.0,
@@ -531,14 +448,11 @@ mod tests {
             let raw = chain.newtons_to_raw(&w);
             prop_assert!(!raw.overload);
             let back = chain.raw_to_newtons(&raw);
-            // Half a count on every channel, through K and the gains.
+            // Half a count on every channel, through C and the gains: ≈ 0.01 N, ≈ 2 N·mm.
             let tol_f = 0.02;
             let tol_m = 20.0;
             prop_assert!((back.force - w.force).amax() < tol_f, "{:?} vs {:?}", back.force, w.force);
             prop_assert!((back.moment - w.moment).amax() < tol_m);
-            // Without the ADC the chain is exact.
-            let exact = chain.volts_to_newtons(&chain.newtons_to_volts(&w));
-            prop_assert!((exact.to_vector() - w.to_vector()).amax() < 1e-9);
         }
     }
 
@@ -559,14 +473,16 @@ mod tests {
             moment: Vector3::zeros(),
         };
         assert!(chain.newtons_to_raw(&over).overload);
-        // The thesis's Fz gain: 9.81 N applied records 0.432·9.81 + 0.038.
+        // The thesis's Fz gain (Eq. 3.2): 9.81 N applied records 0.432·9.81 + 0.038 on
+        // the matrix's output, from the voltages the chain puts on the channels.
         let one_kg = Wrench {
             force: Vector3::new(0.0, 0.0, 9.81),
             moment: Vector3::zeros(),
         };
-        let rec = Matrix6::from_fn(|i, j| THESIS_CALIBRATION_MATRIX[i][j])
-            * chain.newtons_to_volts(&one_kg);
+        let volts = Vector6::from(chain.calibration().channels(&one_kg));
+        let rec = chain.calibration().matrix() * volts;
         assert!((rec[2] - (0.432 * 9.81 + 0.038)).abs() < 1e-9);
+        assert!(CalibrationChain::new(ForceCalibration::thesis_jr3(), 0.0).is_err());
     }
 
     /// Property: the reading of a resting tool is its weight, and it changes with the

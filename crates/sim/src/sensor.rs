@@ -60,8 +60,9 @@ impl SensorModel {
         h: f64,
     ) -> Result<Self, SimError> {
         // The cell's sensor supplies the tool mechanics (and validates spec and tool);
-        // its own noise generator and filter are not used here.
-        let mechanics = Jr3Sensor::new(spec, cell::sensor::CalibrationChain::thesis(), tool, h, 0)?;
+        // its own noise generator, filter and ADC are not used here.
+        let chain = cell::sensor::CalibrationChain::new(calibration.clone(), 10.0)?;
+        let mechanics = Jr3Sensor::new(spec, chain, tool, h, 0)?;
         let scale = (1.0 / (JR3_SAMPLE_RATE_HZ * h)).sqrt();
         let range = [
             spec.force_range.x,
