@@ -268,6 +268,20 @@ impl BowlProfile {
     /// `(sin t, cos t) ∝ ((r − a)/A, (H − z)/H)` (exact for a circle), with (sin t, cos t)
     /// updated by rotation so no trigonometry is needed.
     pub fn closest(&self, r: f64, z: f64) -> ProfileFoot {
+        // Over the flat's interior, nearer the flat than the wall's box (r ≥ a), the rim
+        // top (z = H) and the outer wall (r = R + w): the foot is (r, 0), the same answer
+        // the general case below gives, without it (a pad on the bottom lives here).
+        let az = z.abs();
+        if r <= self.a && az <= self.a - r && az < self.depth - az && az < self.outer - r {
+            return ProfileFoot {
+                r,
+                z: 0.0,
+                normal_r: 0.0,
+                normal_z: 1.0,
+                signed_distance: if z > 0.0 { az } else { -az },
+                segment: ProfileSegment::Flat,
+            };
+        }
         let air = self.is_air(r, z);
         // Flat segment z = 0, 0 ≤ r ≤ a.
         let fr = r.min(self.a);
