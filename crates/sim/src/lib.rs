@@ -25,16 +25,18 @@
 //!
 //! | what | time |
 //! | --- | --- |
-//! | physics step, arm + sensor, no bowl | 1.6–2.6 µs |
-//! | physics step, arm + sander in contact (true bowl, 8000 rpm) | 34 µs |
-//! | — of which `cell`'s sander contact (75 pad points) | 22–29 µs |
-//! | — of which the removal map (every 8th step, 9–12 µs each) | 1.1–1.5 µs |
-//! | — of which the implicit plant step | 0.8–1.0 µs |
-//! | one simulated second of sanding contact (4000 steps) | 112 ms (9× real time) |
+//! | physics step, arm + sensor, no bowl | 1.6 µs |
+//! | physics step, arm + sander in contact (true bowl, 8000 rpm) | 21 µs |
+//! | — of which `cell`'s sander contact (64 pad cells, full-face contact) | 15–16 µs |
+//! | — of which the removal map (every 8th step, 20 µs each) | 2.5 µs |
+//! | — of which the implicit plant step | 0.8 µs |
+//! | one simulated second of sanding contact (4000 steps) | 83 ms (12× real time) |
 //!
-//! Without contact the plant runs at 100–150× real time; in contact the `cell` crate's
-//! per-pad-point true-bowl queries (≈ 150 ns each, 75 per step) dominate, and the 4 µs /
-//! 100× targets need that evaluation to become about ten times cheaper.
+//! Without contact the plant runs at ≈ 150× real time. In contact the `cell` crate's
+//! per-pad-cell work dominates: ≈ 250 ns a cell, of which the true-bowl query (profile
+//! foot, out-of-round map, four waviness waves) is about two thirds and the cell's
+//! pressure, friction and moment the rest. The 4 µs / 100× targets need that to become
+//! about five times cheaper still (issue 4).
 
 #![warn(missing_docs)]
 
