@@ -4,6 +4,7 @@ mod dyn_cmd;
 mod io;
 mod kin;
 mod plan_cmd;
+mod reproduce_cmd;
 mod run_cmd;
 mod sensor_cmd;
 
@@ -21,6 +22,8 @@ struct Cli {
 enum Command {
     /// Run a sanding pass on the simulated cell (default: the thesis's best result).
     Run(run_cmd::RunArgs),
+    /// Rerun the thesis's tables on the simulated cell and check its findings.
+    Reproduce(reproduce_cmd::ReproduceArgs),
     /// Scenarios: show a complete scenario file.
     #[command(subcommand)]
     Scenario(run_cmd::ScenarioCommand),
@@ -42,6 +45,7 @@ fn main() -> anyhow::Result<()> {
     let code = match cli.command {
         Command::Run(args) => run_cmd::run(args)?,
         Command::Scenario(command) => run_cmd::scenario(&command)?,
+        Command::Reproduce(args) => reproduce_cmd::run(args)?,
         Command::Kin(args) => kin::run(args)?,
         Command::Plan(args) => plan_cmd::run(args)?,
         Command::Sensor(command) => sensor_cmd::run(&command)?,

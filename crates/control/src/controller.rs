@@ -88,6 +88,10 @@ pub struct ControllerSettings {
     /// A465's ready position, the exact solution swings joint 4 by up to 180° for a
     /// micrometre of `p_o`.
     pub wrist_hold_sin: f64,
+    /// Whether a reading beyond the sensor's range starts the safe stop (default);
+    /// when false the saturated reading is used as it is, as on the thesis's rig,
+    /// which had no such stop.
+    pub stop_on_overrange: bool,
 }
 
 impl ControllerSettings {
@@ -110,6 +114,7 @@ impl ControllerSettings {
             safe_stop: SafeStopSettings::default(),
             frozen_reading_ticks: 25,
             wrist_hold_sin: 1e-4,
+            stop_on_overrange: true,
         }
     }
 }
@@ -459,7 +464,11 @@ impl Controller {
             Ok((_, wrench)) => {
                 report.wrench_sensor = wrench;
                 if let Some(reason) = check_wrench(&wrench, &rig.range()) {
-                    fault.get_or_insert(reason);
+                    if self.settings.stop_on_overrange
+                        || matches!(reason, StopReason::NonFiniteReading { .. })
+                    {
+                        fault.get_or_insert(reason);
+                    }
                 }
                 if let Some(reason) = self.check_frozen(&wrench) {
                     fault.get_or_insert(reason);

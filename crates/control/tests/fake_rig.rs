@@ -508,3 +508,23 @@ fn a_frozen_sensor_stops_the_pass() {
         .expect("the frozen sensor must stop the pass");
     assert_eq!(first_stop, 25, "25 repeats after the first reading");
 }
+
+#[test]
+fn an_overrange_reading_can_be_let_through_but_nan_never() {
+    // Protects `stop_on_overrange = false`: a 300 N reading no longer stops the pass
+    // (the thesis's rig had no range stop), while a NaN still does.
+    let arm = SerialArm::crs_a465();
+    let mut settings = ControllerSettings::thesis_table_5_6();
+    settings.stop_on_overrange = false;
+    for (force, stops) in [(300.0, false), (f64::NAN, true)] {
+        let mut c = Controller::new(&arm, settings).unwrap();
+        let w = Wrench {
+            force: nalgebra::Vector3::new(0.0, 0.0, force),
+            moment: nalgebra::Vector3::zeros(),
+        };
+        let mut rig = FakeRig::new(&arm, JointVector::from(Q0), move |_, _| w);
+        let (reports, _) = run(&mut c, &mut rig, still(&arm), 0.1);
+        let stopped = reports.iter().any(|r| r.status != Status::Running);
+        assert_eq!(stopped, stops, "force {force}");
+    }
+}

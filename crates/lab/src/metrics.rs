@@ -1,7 +1,10 @@
 //! The run's metrics as the thesis defines them (Eq. 5.1) and the ones it asks for.
 //!
-//! - RMSE per axis of the position error `S_p − p` (mm) and the force error
-//!   `S_f − f` (N), `√(Σ e²/n)`, over two windows: the thesis's fixed one (24–46 s,
+//! - RMSE per axis of the position error `S_p − p` (mm), of the position
+//!   controller's error `e_p = p_o − p` (Eq. 3.6c, mm — the thesis's nomenclature
+//!   names its tables' E_p "position error" and Eq. 3.6c defines the position error
+//!   as this one, so it is the column to compare with the thesis), and of the force
+//!   error `S_f − f` (N), `√(Σ e²/n)`, over two windows: the thesis's fixed one (24–46 s,
 //!   its data points 12001–23001, n = 11001 at 2 ms) and the contact window detected
 //!   in the run (first to last sample with `|f|` above the contact threshold while
 //!   the plan expects contact or within 1 s of it, so offsets far from the bowl do
@@ -32,8 +35,10 @@ pub struct Rmse {
     pub window_s: (f64, f64),
     /// Samples in it.
     pub samples: usize,
-    /// Position RMSE x, y, z, mm.
+    /// RMSE of `S_p − p`, x, y, z, mm.
     pub position_mm: [f64; 3],
+    /// RMSE of `e_p = p_o − p` (Eq. 3.6c), x, y, z, mm.
+    pub servo_mm: [f64; 3],
     /// Force RMSE x, y, z, N.
     pub force_n: [f64; 3],
 }
@@ -63,6 +68,7 @@ pub struct Metrics {
 pub fn rmse(rows: &[LogRow], t0: f64, t1: f64) -> Option<Rmse> {
     let eps = 1e-9;
     let mut sp = [0.0; 3];
+    let mut so = [0.0; 3];
     let mut sf = [0.0; 3];
     let mut n = 0usize;
     let (mut first, mut last) = (f64::NAN, f64::NAN);
@@ -71,8 +77,10 @@ pub fn rmse(rows: &[LogRow], t0: f64, t1: f64) -> Option<Rmse> {
         .filter(|r| r.time_s >= t0 - eps && r.time_s <= t1 + eps)
     {
         let (ep, ef) = (r.position_error(), r.force_error());
+        let eo = r.p_o - r.p;
         for i in 0..3 {
             sp[i] += ep[i] * ep[i];
+            so[i] += eo[i] * eo[i];
             sf[i] += ef[i] * ef[i];
         }
         if n == 0 {
@@ -85,6 +93,7 @@ pub fn rmse(rows: &[LogRow], t0: f64, t1: f64) -> Option<Rmse> {
         window_s: (first, last),
         samples: n,
         position_mm: sp.map(|s| (s / n as f64).sqrt()),
+        servo_mm: so.map(|s| (s / n as f64).sqrt()),
         force_n: sf.map(|s| (s / n as f64).sqrt()),
     })
 }

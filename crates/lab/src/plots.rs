@@ -364,3 +364,120 @@ mod tests {
         assert_eq!(envelope(&pts[..10], 4000), pts[..10].to_vec());
     }
 }
+
+/// Fig. 5.35: the tuned controllers of Table 5.12, thesis beside simulated, position
+/// RMSE above and force RMSE below, as `tuned_controllers.png` and `.svg`.
+pub fn tuned_figure(
+    results: &[crate::reproduce::RowResult],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, LabError> {
+    register();
+    let rows: Vec<&crate::reproduce::RowResult> =
+        results.iter().filter(|r| r.row.table == "5.12").collect();
+    if rows.is_empty() {
+        return Ok(Vec::new());
+    }
+    let png = dir.join("tuned_controllers.png");
+    {
+        let root = BitMapBackend::new(&png, (1000, 700)).into_drawing_area();
+        draw_tuned(&root, &rows).map_err(|e| plot_error(&png, e))?;
+    }
+    let svg = dir.join("tuned_controllers.svg");
+    {
+        let root = SVGBackend::new(&svg, (1000, 700)).into_drawing_area();
+        draw_tuned(&root, &rows).map_err(|e| plot_error(&svg, e))?;
+    }
+    Ok(vec![png, svg])
+}
+
+fn draw_tuned<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    rows: &[&crate::reproduce::RowResult],
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root
+        .titled("Tuned controllers (Table 5.12): thesis vs simulated", (FONT, 22))
+        .map_err(|e| e.to_string())?;
+    let areas = root.split_evenly((2, 1));
+    let colours = [
+        RGBColor(31, 119, 180),
+        RGBColor(174, 199, 232),
+        RGBColor(214, 39, 40),
+        RGBColor(255, 152, 150),
+    ];
+    for (panel, area) in areas.iter().enumerate() {
+        let (m0, unit) = if panel == 0 { (0, "mm") } else { (2, "N") };
+        let value = |r: &crate::reproduce::RowResult, k: usize| -> f64 {
+            let (metric, thesis) = (m0 + k / 2, k % 2 == 0);
+            let v = if thesis {
+                r.row.rmse[metric]
+            } else {
+                r.simulated[metric]
+            };
+            v.unwrap_or(0.0)
+        };
+        let top = rows
+            .iter()
+            .flat_map(|r| (0..4).map(move |k| value(r, k)))
+            .fold(1.0f64, f64::max)
+            * 1.15;
+        let names: Vec<String> = rows.iter().map(|r| r.row.row.clone()).collect();
+        let n = rows.len() as f64;
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                if panel == 0 {
+                    "position RMSE"
+                } else {
+                    "force RMSE"
+                },
+                (FONT, 16),
+            )
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.0..n, 0.0..top)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(rows.len() * 2 + 1)
+            .x_label_formatter(&|x| {
+                let i = x.floor() as usize;
+                if (x - x.floor() - 0.5).abs() < 0.26 && i < names.len() {
+                    names[i].clone()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc(format!("RMSE ({unit})"))
+            .label_style((FONT, 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let axis = if panel == 0 { ["E_p^x", "E_p^z"] } else { ["E_f^x", "E_f^z"] };
+        for k in 0..4 {
+            let c = colours[k];
+            let label = format!(
+                "{} {}",
+                axis[k / 2],
+                if k % 2 == 0 { "thesis" } else { "simulated" }
+            );
+            chart
+                .draw_series(rows.iter().enumerate().map(|(i, r)| {
+                    let x0 = i as f64 + 0.1 + 0.2 * k as f64;
+                    Rectangle::new([(x0, 0.0), (x0 + 0.18, value(r, k))], c.filled())
+                }))
+                .map_err(|e| e.to_string())?
+                .label(label)
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())
+}

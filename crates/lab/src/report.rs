@@ -1,6 +1,9 @@
 //! The run's report: the metrics in the layout of the thesis's tables (setpoints,
 //! position controller, force law, impedance, then the four RMSEs E_p^x E_p^z E_f^x
 //! E_f^z), as aligned text for the terminal and as Markdown for the run directory.
+//! E_p is the position controller's error `e_p = p_o − p` (Eq. 3.6c), which the
+//! thesis's nomenclature calls its tables' position error; the deviation from the
+//! plan, `S_p − p`, follows in two more columns.
 
 use std::fmt::Write as _;
 
@@ -54,7 +57,15 @@ fn row_cells(s: &Scenario, rmse: Option<&Rmse>) -> (Vec<String>, Vec<String>) {
         .collect();
     header.extend(law_h.iter().map(|h| h.to_string()));
     header.extend(
-        ["K_t", "E_p^x (mm)", "E_p^z (mm)", "E_f^x (N)", "E_f^z (N)"]
+        [
+            "K_t",
+            "E_p^x (mm)",
+            "E_p^z (mm)",
+            "E_f^x (N)",
+            "E_f^z (N)",
+            "S_p−p x",
+            "S_p−p z",
+        ]
             .iter()
             .map(|h| h.to_string()),
     );
@@ -70,12 +81,14 @@ fn row_cells(s: &Scenario, rmse: Option<&Rmse>) -> (Vec<String>, Vec<String>) {
     values.push(format!("{}", s.controller.k_t));
     match rmse {
         Some(r) => values.extend([
-            format!("{:.2}", r.position_mm[0]),
-            format!("{:.2}", r.position_mm[2]),
+            format!("{:.2}", r.servo_mm[0]),
+            format!("{:.2}", r.servo_mm[2]),
             format!("{:.2}", r.force_n[0]),
             format!("{:.2}", r.force_n[2]),
+            format!("{:.2}", r.position_mm[0]),
+            format!("{:.2}", r.position_mm[2]),
         ]),
-        None => values.extend(std::iter::repeat_n("—".to_string(), 4)),
+        None => values.extend(std::iter::repeat_n("—".to_string(), 6)),
     }
     (header, values)
 }

@@ -182,12 +182,15 @@ impl ThesisRow {
         if self.table == "5.7" && self.row == "Trial 2" {
             s.sim_seed = base.sim_seed + 1;
         }
+        // The thesis's rig had no range stop: its runs went on with the reading
+        // saturated, and their RMSEs include those stretches.
+        s.controller.stop_on_overrange = false;
         s
     }
 
     /// What the row leaves out and the scenario assumes.
     pub fn assumptions(&self) -> Vec<String> {
-        let mut a = Vec::new();
+        let mut a = vec!["a reading beyond the sensor's range does not stop the pass (the thesis's rig had no such stop)".to_string()];
         if !self.note.is_empty() {
             a.push(format!("transcription note: {}", self.note));
         }
@@ -214,10 +217,13 @@ pub struct RowResult {
     pub row: ThesisRow,
     /// The scenario run.
     pub scenario: Scenario,
-    /// Simulated RMSEs over the thesis's window, E_p^x, E_p^z, E_f^x, E_f^z.
+    /// Simulated RMSEs over the thesis's window, E_p^x, E_p^z (of `e_p = p_o − p`,
+    /// Eq. 3.6c, the thesis's position error), E_f^x, E_f^z.
     pub simulated: [Option<f64>; 4],
     /// Why the run stopped early, if it did.
     pub stop: Option<String>,
+    /// Why the row could not be run at all (e.g. its plan was refused).
+    pub failed: Option<String>,
     /// Whether this result is shared with an identical earlier row.
     pub shared_with: Option<String>,
 }
@@ -225,8 +231,8 @@ pub struct RowResult {
 fn cells(r: &Option<Rmse>) -> [Option<f64>; 4] {
     match r {
         Some(r) => [
-            Some(r.position_mm[0]),
-            Some(r.position_mm[2]),
+            Some(r.servo_mm[0]),
+            Some(r.servo_mm[2]),
             Some(r.force_n[0]),
             Some(r.force_n[2]),
         ],
@@ -243,11 +249,13 @@ fn key(s: &Scenario) -> String {
 }
 
 /// Runs the rows of `tables` (all when empty) on `jobs` threads; `progress` gets
-/// (runs done, runs in all) after each run.
+/// (runs done, runs in all) after each run. With `plots_dir` each run's figures go
+/// to `plots_dir/NAME/` (feature `plots`).
 pub fn reproduce(
     base: &Scenario,
     tables: &[String],
     jobs: usize,
+    plots_dir: Option<&std::path::Path>,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<RowResult>, LabError> {
     let rows: Vec<ThesisRow> = thesis_rows()
@@ -280,7 +288,12 @@ pub fn reproduce(
                     if k >= total {
                         break;
                     }
-                    let r = run(&scenarios[unique[k]], None, &mut |_| {});
+                    let mut r = run(&scenarios[unique[k]], None, &mut |_| {});
+                    if let (Ok(record), Some(dir)) = (&r, plots_dir) {
+                        if let Err(e) = run_figures(record, &dir.join(&record.scenario.name)) {
+                            r = Err(e);
+                        }
+                    }
                     if let Ok(mut slot) = results[k].lock() {
                         *slot = Some(r);
                     }
@@ -292,30 +305,46 @@ pub fn reproduce(
     let mut records: Vec<Result<RunRecord, LabError>> = Vec::with_capacity(total);
     for m in results {
         let slot = m.into_inner().ok().flatten();
-        records.push(slot.unwrap_or(Err(LabError::EmptyPlan)));
+        records.push(slot.unwrap_or(Err(LabError::Reproduction {
+            row: "a run".into(),
+            reason: "its worker thread stopped".into(),
+        })));
     }
     let mut out = Vec::with_capacity(rows.len());
     for (i, row) in rows.into_iter().enumerate() {
         let k = run_of[i];
         let first = unique[k];
-        let record = match &records[k] {
-            Ok(r) => r,
-            Err(e) => {
-                return Err(LabError::Reproduction {
-                    row: row.label(),
-                    reason: e.to_string(),
-                });
-            }
+        let (simulated, stop, failed) = match &records[k] {
+            Ok(r) => (
+                cells(&r.metrics.thesis_window),
+                r.stop.map(|s| s.reason.to_string()),
+                None,
+            ),
+            Err(e) => ([None; 4], None, Some(e.to_string())),
         };
         out.push(RowResult {
-            simulated: cells(&record.metrics.thesis_window),
-            stop: record.stop.map(|s| s.reason.to_string()),
+            simulated,
+            stop,
+            failed,
             shared_with: (first != i).then(|| out_label(&out, first)),
             scenario: scenarios[i].clone(),
             row,
         });
     }
     Ok(out)
+}
+
+#[cfg(feature = "plots")]
+fn run_figures(record: &RunRecord, dir: &std::path::Path) -> Result<(), LabError> {
+    std::fs::create_dir_all(dir).map_err(LabError::io(dir))?;
+    crate::plots::force_figure(record, dir)?;
+    crate::plots::position_error_figure(record, dir)?;
+    Ok(())
+}
+
+#[cfg(not(feature = "plots"))]
+fn run_figures(_: &RunRecord, _: &std::path::Path) -> Result<(), LabError> {
+    Ok(())
 }
 
 fn out_label(out: &[RowResult], i: usize) -> String {

@@ -128,6 +128,12 @@ pub fn tables_text(results: &[RowResult]) -> String {
                 let _ = write!(line, "  (same run as {s})");
             }
             let _ = writeln!(out, "{line}");
+            if let Some(f) = &r.failed {
+                notes.push(format!("    ! {} not run: {f}", r.row.row));
+            }
+            if let Some(stop) = &r.stop {
+                notes.push(format!("    ! {} ended in the safe stop: {stop}", r.row.row));
+            }
         }
         for n in notes {
             let _ = writeln!(out, "{n}");
@@ -182,6 +188,12 @@ pub fn markdown(results: &[RowResult], findings: &[Finding], figure: Option<&str
             let mut a = r.row.assumptions();
             if let Some(s) = &r.shared_with {
                 a.push(format!("same run as {s}"));
+            }
+            if let Some(f) = &r.failed {
+                a.push(format!("NOT RUN: {f}"));
+            }
+            if let Some(stop) = &r.stop {
+                a.push(format!("SAFE STOP: {stop}"));
             }
             let _ = writeln!(
                 out,

@@ -179,7 +179,43 @@ pub struct ControllerSpec {
     pub period_s: f64,
     /// Identical readings in a row that count as a frozen sensor (0 = off).
     pub frozen_reading_ticks: u32,
+    /// A reading beyond the sensor's range starts the safe stop.
+    pub stop_on_overrange: bool,
 }
+
+/// The simulated cell's parameters that the thesis does not give, as scale factors
+/// on the `sim`/`cell` presets or as values; fitted once by `bowlsand calibrate`
+/// (`data/cell_calibration.toml` holds the values, their plausible ranges and why).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellParameters {
+    /// Scale on every joint's amplifier voltage → motor torque gain.
+    pub torque_per_volt_scale: f64,
+    /// Scale on every harmonic drive's stiffness.
+    pub gear_stiffness_scale: f64,
+    /// Winkler modulus of the sander's foam pad, N/mm³.
+    pub pad_foam_modulus_n_mm3: f64,
+    /// Orbit diameter of the sander, mm.
+    pub orbit_diameter_mm: f64,
+    /// The JR3 DSP's low-pass filter, Hz (one of its fixed choices).
+    pub sensor_filter_hz: f64,
+    /// Scale on every deviation of the true bowl from nominal.
+    pub bowl_deviation_scale: f64,
+}
+
+impl CellParameters {
+    /// The presets of the `sim` and `cell` crates, before any fit.
+    pub const PRESET: CellParameters = CellParameters {
+        torque_per_volt_scale: 1.0,
+        gear_stiffness_scale: 1.0,
+        pad_foam_modulus_n_mm3: 0.01,
+        orbit_diameter_mm: 5.0,
+        sensor_filter_hz: 125.0,
+        bowl_deviation_scale: 1.0,
+    };
+}
+
+/// The fitted cell parameters (issue 7), overlaid on every default scenario.
+pub static CELL_CALIBRATION_TOML: &str = include_str!("../../../data/cell_calibration.toml");
 
 /// A complete run description (module docs).
 #[derive(Clone, Debug, PartialEq)]
@@ -220,6 +256,8 @@ pub struct Scenario {
     pub sf_n: [f64; 3],
     /// The controller.
     pub controller: ControllerSpec,
+    /// The simulated cell's parameters nobody measured (fitted, issue 7).
+    pub cell: CellParameters,
     /// Seed of the simulated cell's noise.
     pub sim_seed: u64,
     /// Physics step, s.
@@ -233,7 +271,20 @@ pub struct Scenario {
 }
 
 impl Default for Scenario {
+    /// The built-in scenario with the fitted cell parameters
+    /// ([`CELL_CALIBRATION_TOML`]).
     fn default() -> Self {
+        let mut s = Scenario::uncalibrated();
+        // The compiled-in file is tested to read; were it not to, the presets stand.
+        let _ = s.overlay(CELL_CALIBRATION_TOML);
+        s
+    }
+}
+
+impl Scenario {
+    /// The built-in scenario with the `sim`/`cell` presets for the unmeasured
+    /// parameters ([`CellParameters::PRESET`]).
+    pub fn uncalibrated() -> Self {
         Scenario {
             name: "thesis-table-5.6-fo-pd".into(),
             description:
@@ -271,7 +322,9 @@ impl Default for Scenario {
                 compensation: Compensation::Model,
                 period_s: control::THESIS_PERIOD_S,
                 frozen_reading_ticks: 25,
+                stop_on_overrange: true,
             },
+            cell: CellParameters::PRESET,
             sim_seed: 1,
             physics_step_s: sim::DEFAULT_STEP_S,
             fault: FaultKind::None,
@@ -823,6 +876,55 @@ pub static KEYS: &[KeySpec] = &[
         set: |s, v| s.controller.frozen_reading_ticks = v.integer() as u32,
     },
     KeySpec {
+        key: "controller.overrange",
+        doc: "a reading beyond the sensor's range: stop (safe stop) or continue with the saturated reading (the thesis's rig had no such stop)",
+        kind: KeyKind::Choice(&["stop", "continue"]),
+        get: |s| Value::Text(if s.controller.stop_on_overrange { "stop" } else { "continue" }.into()),
+        set: |s, v| s.controller.stop_on_overrange = v.text() != "continue",
+    },
+    KeySpec {
+        key: "cell.torque_per_volt_scale",
+        doc: "scale on the amplifiers' volts → motor torque gain (fitted)",
+        kind: num(0.1, 20.0, ""),
+        get: |s| Value::Number(s.cell.torque_per_volt_scale),
+        set: |s, v| s.cell.torque_per_volt_scale = v.number(),
+    },
+    KeySpec {
+        key: "cell.gear_stiffness_scale",
+        doc: "scale on the harmonic drives' stiffness (fitted)",
+        kind: num(0.1, 10.0, ""),
+        get: |s| Value::Number(s.cell.gear_stiffness_scale),
+        set: |s, v| s.cell.gear_stiffness_scale = v.number(),
+    },
+    KeySpec {
+        key: "cell.pad_foam_modulus_n_mm3",
+        doc: "Winkler modulus of the sander's foam pad, N/mm³ (fitted)",
+        kind: num(0.001, 0.2, "N/mm³"),
+        get: |s| Value::Number(s.cell.pad_foam_modulus_n_mm3),
+        set: |s, v| s.cell.pad_foam_modulus_n_mm3 = v.number(),
+    },
+    KeySpec {
+        key: "cell.orbit_diameter_mm",
+        doc: "the sander's orbit diameter, mm (fitted)",
+        kind: num(0.5, 10.0, "mm"),
+        get: |s| Value::Number(s.cell.orbit_diameter_mm),
+        set: |s, v| s.cell.orbit_diameter_mm = v.number(),
+    },
+    KeySpec {
+        key: "cell.sensor_filter_hz",
+        doc: "the JR3 DSP's low-pass filter, Hz: the nearest of its choices 500, 125, 31.25, 7.8125, 1.953 (fitted)",
+        kind: num(1.0, 500.0, "Hz"),
+        get: |s| Value::Number(s.cell.sensor_filter_hz),
+        set: |s, v| s.cell.sensor_filter_hz = v.number(),
+    },
+    KeySpec {
+        key: "cell.bowl_deviation_scale",
+        doc: "scale on every deviation of the true bowl from nominal (fitted)",
+        kind: num(0.0, 3.0, ""),
+        get: |s| Value::Number(s.cell.bowl_deviation_scale),
+        set: |s, v| s.cell.bowl_deviation_scale = v.number(),
+    },
+    KeySpec {
         key: "sim.seed",
         doc: "seed of the simulated cell's noise",
         kind: KeyKind::Integer {
@@ -917,8 +1019,15 @@ impl Scenario {
 
     /// Reads a scenario from TOML text over the defaults (module docs).
     pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
-        let root = DeTable::parse(text).map_err(|e| ScenarioError::Syntax(e.to_string()))?;
         let mut scenario = Scenario::default();
+        scenario.overlay(text)?;
+        Ok(scenario)
+    }
+
+    /// Applies the keys of TOML `text` to `self` (the rest stay).
+    pub fn overlay(&mut self, text: &str) -> Result<(), ScenarioError> {
+        let root = DeTable::parse(text).map_err(|e| ScenarioError::Syntax(e.to_string()))?;
+        let scenario = self;
         for (section, body) in root.get_ref() {
             let line = || format!("line {}", line_of(text, section.span().start));
             let Some(table) = body.get_ref().as_table() else {
@@ -934,7 +1043,7 @@ impl Scenario {
                 scenario.apply(&key, v, &describe(value.get_ref()), origin)?;
             }
         }
-        Ok(scenario)
+        Ok(())
     }
 
     /// Applies `--set key=value` overrides in order; the value is TOML (`1.5`, `"PI"`)
@@ -1076,6 +1185,15 @@ mod tests {
         assert!(matches!(e, ScenarioError::BadOverride(_)));
         let e = s.apply_overrides(&["controller.kp_p=nan"]).unwrap_err();
         assert!(e.to_string().contains("--set"), "{e}");
+    }
+
+    #[test]
+    fn the_calibration_file_reads_and_changes_the_cell() {
+        // Property: the compiled-in fit is a valid partial scenario of `[cell]` keys.
+        let mut s = Scenario::uncalibrated();
+        s.overlay(CELL_CALIBRATION_TOML).unwrap();
+        assert_eq!(s.controller, Scenario::uncalibrated().controller);
+        assert_eq!(s, Scenario::default());
     }
 
     #[test]

@@ -18,6 +18,7 @@
 //!   controller's mount is that rotation seen from the planner's tool frame.
 
 use arm::SerialArm;
+use cell::sensor::Jr3Filter;
 use cell::{BowlDimensions, TrueBowl, TrueBowlVariation, WoodProperties};
 use control::{
     ControllerSettings, ForceLaw, ForceLoopActivation, ForceSetpoint, JointPdGains, SensorMount,
@@ -113,6 +114,7 @@ pub fn settings_of(s: &Scenario, tool: &ToolConfig) -> ControllerSettings {
     };
     settings.contact_threshold_n = c.contact_threshold_n;
     settings.frozen_reading_ticks = c.frozen_reading_ticks;
+    settings.stop_on_overrange = c.stop_on_overrange;
     settings.sensor = SensorMount {
         sensor_in_tool: sensor_in_tool(tool),
         reading: SensorReading::LoadOnTool,
@@ -151,7 +153,19 @@ pub fn sim_config_of(
         ToolKind::Sander | ToolKind::None => ToolConfig::sander(Default::default()),
     };
     tool.tool_from_flange = sim::tool::on_tool_axis(cell.tool.offset_mm);
+    let p = &s.cell;
+    if let sim::ContactTool::Sander(model) = &mut tool.contact {
+        model.pad.foam_modulus = p.pad_foam_modulus_n_mm3;
+        model.orbit.orbit_diameter = p.orbit_diameter_mm;
+    }
     config.tool = tool;
+    for j in &mut config.dynamics.joints {
+        j.torque_per_volt_nm_per_v *= p.torque_per_volt_scale;
+    }
+    for g in &mut config.gears {
+        g.stiffness_nm_per_rad *= p.gear_stiffness_scale;
+    }
+    config.sensor.filter = jr3_filter(p.sensor_filter_hz);
     config.workpiece = match (s.tool, config.workpiece.take()) {
         (ToolKind::None, _) | (_, None) => None,
         (_, Some(mut w)) => {
@@ -162,6 +176,40 @@ pub fn sim_config_of(
     Ok(config)
 }
 
+/// The JR3 filter choice nearest `hz`.
+fn jr3_filter(hz: f64) -> Jr3Filter {
+    [
+        Jr3Filter::Hz500,
+        Jr3Filter::Hz125,
+        Jr3Filter::Hz31,
+        Jr3Filter::Hz7_8,
+        Jr3Filter::Hz1_95,
+    ]
+    .into_iter()
+    .min_by(|a, b| {
+        let d = |f: &Jr3Filter| (f.cutoff_hz().unwrap_or(f64::INFINITY) - hz).abs();
+        d(a).total_cmp(&d(b))
+    })
+    .unwrap_or(Jr3Filter::Hz125)
+}
+
+/// The thesis's tolerances scaled by `k` (the true bowl's deviation scale).
+fn scaled_variation(k: f64, base_thickness: f64) -> TrueBowlVariation {
+    let v = TrueBowlVariation::default();
+    let pair = |(a, b): (f64, f64)| (a * k, b * k);
+    TrueBowlVariation {
+        rim_diameter_tolerance: v.rim_diameter_tolerance * k,
+        depth_tolerance: v.depth_tolerance * k,
+        flat_diameter_tolerance: v.flat_diameter_tolerance * k,
+        diameter_variation: pair(v.diameter_variation),
+        max_offset: v.max_offset * k,
+        max_tilt: (v.max_tilt * k).min(0.5),
+        waviness_rms: pair(v.waviness_rms),
+        base_thickness,
+        ..v
+    }
+}
+
 fn bowl_source(
     s: &Scenario,
     w: &Workpiece,
@@ -170,10 +218,7 @@ fn bowl_source(
     Ok(match s.true_bowl {
         TrueBowlKind::Generated => BowlSource::Generated {
             nominal,
-            variation: TrueBowlVariation {
-                base_thickness: s.bottom_thickness_mm,
-                ..TrueBowlVariation::default()
-            },
+            variation: scaled_variation(s.cell.bowl_deviation_scale, s.bottom_thickness_mm),
         },
         TrueBowlKind::Nominal => BowlSource::Given(Box::new(TrueBowl::perfect(
             nominal,
