@@ -2,7 +2,7 @@
 //! inputs cycle through 256 random joint sets within the limits, like the peer benches.
 
 use arm::kinematics::tool_frame;
-use arm::{AnalyticIk, JointVector, SerialArm, Stance, forward_kinematics, jacobian};
+use arm::{AnalyticIk, JointVector, Label, SerialArm, Stance, forward_kinematics, jacobian};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
@@ -54,6 +54,33 @@ fn kinematics(c: &mut Criterion) {
         b.iter(|| {
             let i = next();
             ik.solve(&arm, black_box(&poses[i]), Stance::FREE, &qs[i])
+        })
+    });
+    // The planner's case: the stance fixed to one label, one branch computed.
+    let labels: Vec<Label> = poses
+        .iter()
+        .zip(&qs)
+        .map(|(p, q)| ik.solve(&arm, p, Stance::FREE, q).map(|s| s.label))
+        .collect::<Result<_, _>>()
+        .unwrap();
+    c.bench_function("ik one branch (solve_label)", |b| {
+        b.iter(|| {
+            let i = next();
+            ik.solve_label(&arm, black_box(&poses[i]), labels[i], &qs[i])
+        })
+    });
+    // The controller's case: reach and elbow fixed, wrist free (two branches).
+    let arm_stances: Vec<Stance> = labels
+        .iter()
+        .map(|l| Stance {
+            wrist: None,
+            ..Stance::exactly(*l)
+        })
+        .collect();
+    c.bench_function("ik reach and elbow fixed (2 wrists)", |b| {
+        b.iter(|| {
+            let i = next();
+            ik.solve(&arm, black_box(&poses[i]), arm_stances[i], &qs[i])
         })
     });
 }

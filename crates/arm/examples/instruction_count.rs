@@ -7,7 +7,9 @@
 //!   target/release/examples/instruction_count fk $n; done   # (Ir(4000) − Ir(2000)) / 2000
 //! ```
 //! Functions: `frame` (FK as a rotation matrix), `fk` (FK as an isometry), `jacobian`,
-//! `ik-all`, `ik` (all eight and selection). Inputs cycle through 256 joint sets.
+//! `ik-all`, `ik` (all eight and selection), `ik-label` (one branch, the planner's
+//! case), `ik-arm` (reach and elbow fixed, the controller's case). Inputs cycle
+//! through 256 joint sets.
 
 use arm::kinematics::tool_frame;
 use arm::{AnalyticIk, JointVector, SerialArm, Stance, forward_kinematics, jacobian};
@@ -19,7 +21,7 @@ fn main() {
         args.next(),
         args.next().and_then(|n| n.parse::<usize>().ok()),
     ) else {
-        eprintln!("usage: instruction_count frame|fk|jacobian|ik-all|ik N");
+        eprintln!("usage: instruction_count frame|fk|jacobian|ik-all|ik|ik-label|ik-arm N");
         std::process::exit(2);
     };
     let arm = SerialArm::crs_a465();
@@ -28,6 +30,21 @@ fn main() {
         .map(|i| JointVector::from_fn(|j, _| ((i * 7 + j * 13) % 17) as f64 * 0.1 - 0.8))
         .collect();
     let poses: Vec<_> = qs.iter().map(|q| forward_kinematics(&arm, q)).collect();
+    // Each target's own branch, as a planner that fixed its stance would ask for.
+    let labels: Vec<_> = poses
+        .iter()
+        .zip(&qs)
+        .map(|(p, q)| {
+            ik.solve_all(&arm, p, q)
+                .ok()
+                .and_then(|all| {
+                    all.iter()
+                        .find(|c| arm::ik::joint_distance_squared(&c.joints_rad, q) < 1e-12)
+                        .map(|c| c.label)
+                })
+                .unwrap_or(arm::Label::ALL[0])
+        })
+        .collect();
     for k in 0..n {
         let i = k & 255;
         match what.as_str() {
@@ -39,6 +56,21 @@ fn main() {
                 &arm,
                 black_box(&poses[i]),
                 Stance::FREE,
+                &qs[i],
+            ))),
+            "ik-label" => drop(black_box(ik.solve_label(
+                &arm,
+                black_box(&poses[i]),
+                labels[i],
+                &qs[i],
+            ))),
+            "ik-arm" => drop(black_box(ik.solve(
+                &arm,
+                black_box(&poses[i]),
+                Stance {
+                    wrist: None,
+                    ..Stance::exactly(labels[i])
+                },
                 &qs[i],
             ))),
             other => {

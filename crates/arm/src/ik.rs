@@ -105,6 +105,16 @@ impl Label {
     };
 }
 
+impl Label {
+    /// Position in [`Label::ALL`]: reach (Back 4), elbow (Down 2), wrist (Flip 1).
+    #[inline]
+    fn index(self) -> usize {
+        4 * (self.reach == Reach::Back) as usize
+            + 2 * (self.elbow == Elbow::Down) as usize
+            + (self.wrist == Wrist::Flip) as usize
+    }
+}
+
 impl fmt::Display for Label {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let r = if self.reach == Reach::Forward {
@@ -147,6 +157,16 @@ impl Stance {
             reach: Some(label.reach),
             elbow: Some(label.elbow),
             wrist: Some(label.wrist),
+        }
+    }
+
+    /// The first label of [`Label::ALL`] this stance admits: each free choice
+    /// takes the first value (Forward, Up, NoFlip).
+    fn first_admitted(&self) -> Label {
+        Label {
+            reach: self.reach.unwrap_or(Reach::Forward),
+            elbow: self.elbow.unwrap_or(Elbow::Up),
+            wrist: self.wrist.unwrap_or(Wrist::NoFlip),
         }
     }
 
@@ -424,22 +444,31 @@ impl AnalyticIk {
         target: &Pose,
         previous_rad: &JointVector,
     ) -> Result<[IkCandidate; 8], IkError> {
-        check_inputs(target, previous_rad)?;
-        if arm.links() != &self.links {
-            return Err(IkError::WrongArm);
+        let shared = self.shared(arm, target, previous_rad)?;
+        let mut out = [IkCandidate {
+            label: Label::ALL[0],
+            joints_rad: JointVector::zeros(),
+            limit_excess_rad: JointVector::zeros(),
+        }; 8];
+        for (k, pair) in out.chunks_exact_mut(2).enumerate() {
+            let label = Label::ALL[2 * k];
+            let kin = self.arm_branch(&shared, label.reach, label.elbow);
+            for (w, c) in pair.iter_mut().enumerate() {
+                *c = candidate(arm, Label::ALL[2 * k + w], &kin[w]);
+            }
         }
-        // Base, shoulder, flange and tool are read from `arm` on every call, so one
-        // solver serves the arm with any tool or mounting.
-        let frame = arm
-            .prefix
-            .inverse()
-            .compose(&Frame::from_pose(target))
-            .compose(&arm.suffix.inverse());
-        self.solve_wrist_frame(arm, &frame, previous_rad)
+        Ok(out)
     }
 
     /// The solution admitted by `stance`, within the limits and nearest to
-    /// `previous_rad` (least sum of squared wrapped joint differences).
+    /// `previous_rad` (least sum of squared wrapped joint differences; on a tie
+    /// the earlier label of [`Label::ALL`] wins).
+    ///
+    /// Only the branches `stance` admits are computed: a fixed reach and elbow
+    /// leave one of the four arm branches (θ₁, θ₂, θ₃) and its two wrists, a fixed
+    /// wrist one of those. Each branch is computed by the same operations as in
+    /// [`Self::solve_all`], so the answer equals
+    /// `select(&solve_all(..)?, stance, previous_rad)` bit for bit, errors included.
     pub fn solve(
         &self,
         arm: &SerialArm,
@@ -447,18 +476,61 @@ impl AnalyticIk {
         stance: Stance,
         previous_rad: &JointVector,
     ) -> Result<IkSolution, IkError> {
-        let all = self.solve_all(arm, target, previous_rad)?;
-        select(&all, stance, previous_rad)
+        let shared = self.shared(arm, target, previous_rad)?;
+        // The first admitted label in the order of Label::ALL seeds the choice, so
+        // there is always a nearest candidate to report without an Option.
+        let first = stance.first_admitted();
+        let mut branch = first.index() / 2;
+        let mut kin = self.arm_branch(&shared, first.reach, first.elbow);
+        let mut pick = Pick::new(candidate(arm, first, &kin[first.index() % 2]), previous_rad);
+        for k in first.index() + 1..Label::ALL.len() {
+            let label = Label::ALL[k];
+            if !stance.admits(label) {
+                continue;
+            }
+            if k / 2 != branch {
+                branch = k / 2;
+                kin = self.arm_branch(&shared, label.reach, label.elbow);
+            }
+            pick.offer(candidate(arm, label, &kin[k % 2]), previous_rad);
+        }
+        pick.finish(stance)
     }
 
-    /// [`Self::solve_all`] for a target given as the last DH frame's pose in the
-    /// first DH frame (shoulder frame), mm.
-    fn solve_wrist_frame(
+    /// The single branch `label`: [`Self::solve`] with [`Stance::exactly`]`(label)`,
+    /// computing one θ₁, one (θ₂, θ₃) and one set of wrist angles. Errors as
+    /// [`Self::solve`]: invalid input, out of reach, or joint limits with `label`
+    /// as the nearest branch.
+    pub fn solve_label(
         &self,
         arm: &SerialArm,
-        wrist: &Frame,
+        target: &Pose,
+        label: Label,
         previous_rad: &JointVector,
-    ) -> Result<[IkCandidate; 8], IkError> {
+    ) -> Result<IkSolution, IkError> {
+        self.solve(arm, target, Stance::exactly(label), previous_rad)
+    }
+
+    /// Input checks and everything the branches of `target` share: the last DH
+    /// frame in the shoulder frame, the reach test, θ₁ of the Forward reach and
+    /// the atan2s of the elbow triangle.
+    fn shared(
+        &self,
+        arm: &SerialArm,
+        target: &Pose,
+        previous_rad: &JointVector,
+    ) -> Result<Shared, IkError> {
+        check_inputs(target, previous_rad)?;
+        if arm.links() != &self.links {
+            return Err(IkError::WrongArm);
+        }
+        // Base, shoulder, flange and tool are read from `arm` on every call, so one
+        // solver serves the arm with any tool or mounting.
+        let wrist = arm
+            .prefix
+            .inverse()
+            .compose(&Frame::from_pose(target))
+            .compose(&arm.suffix.inverse());
         let (a2, d4) = (self.links[2].a_mm, self.links[3].d_mm);
         let p = wrist.translation;
         let distance = p.norm();
@@ -472,13 +544,17 @@ impl AnalyticIk {
                 max_mm,
             });
         }
-        let previous_kin = arm.to_kinematic(previous_rad);
+        // Only kinematic θ₁ and θ₄ of the previous joints are used (the singular
+        // cases); each is the element of `arm.to_kinematic(previous_rad)`.
+        let offsets = arm.joint_offsets_rad();
+        let previous_theta1 = wrap_angle(previous_rad[0] + offsets[0]);
+        let previous_theta4 = wrap_angle(previous_rad[3] + offsets[3]);
         let s3 = ((a2 * a2 + d4 * d4 - distance * distance) / (2.0 * a2 * d4)).clamp(-1.0, 1.0);
         let c3_abs = (1.0 - s3 * s3).max(0.0).sqrt();
 
         let theta1_forward = if p.x.abs() < SHOULDER_SINGULAR_MM && p.y.abs() < SHOULDER_SINGULAR_MM
         {
-            previous_kin[0]
+            previous_theta1
         } else {
             atan2(p.y, p.x)
         };
@@ -491,73 +567,156 @@ impl AnalyticIk {
         let k1 = a2 - d4 * s3;
         let elbow_plus = atan2(d4 * c3_abs, k1);
         let phi_forward = atan2(p.z, r_forward);
+        Ok(Shared {
+            rotation: wrist.rotation,
+            theta1_forward,
+            s1f,
+            c1f,
+            r_forward,
+            theta3_plus,
+            elbow_plus,
+            phi_forward,
+            previous_theta4,
+        })
+    }
 
-        let mut out = [IkCandidate {
-            label: Label::ALL[0],
-            joints_rad: JointVector::zeros(),
-            limit_excess_rad: JointVector::zeros(),
-        }; 8];
-        let mut k = 0;
-        for back in [false, true] {
-            let (theta1, s1, c1, r, phi) = if back {
-                (
-                    theta1_forward + PI,
-                    -s1f,
-                    -c1f,
-                    -r_forward,
-                    PI - phi_forward,
-                )
-            } else {
-                (theta1_forward, s1f, c1f, r_forward, phi_forward)
-            };
-            // Up when r·c3 < 0; on the axis (r = 0) treat the reach as forward.
-            let up_takes_plus = r < 0.0;
-            for up in [true, false] {
-                let plus = up == up_takes_plus;
-                let (theta3, theta2) = if plus {
-                    (theta3_plus, phi - elbow_plus)
-                } else {
-                    (PI - theta3_plus, phi + elbow_plus)
-                };
-                let (s23, c23) = sin_cos(theta2 + theta3);
-                // R03 = Rz(θ1)·Rx(π/2)·Rz(θ2+θ3), columns written out.
-                let r03 = Matrix3::new(
-                    c1 * c23,
-                    -c1 * s23,
-                    s1, //
-                    s1 * c23,
-                    -s1 * s23,
-                    -c1, //
-                    s23,
-                    c23,
-                    0.0,
-                );
-                let m = r03.transpose() * wrist.rotation;
-                // Q = Rx(π/2)·R36: rows (m0, −m2, m1).
-                let q = Matrix3::new(
-                    m[(0, 0)],
-                    m[(0, 1)],
-                    m[(0, 2)], //
-                    -m[(2, 0)],
-                    -m[(2, 1)],
-                    -m[(2, 2)], //
-                    m[(1, 0)],
-                    m[(1, 1)],
-                    m[(1, 2)],
-                );
-                for (theta4, theta5, theta6) in wrist_angles(&q, previous_kin[3], self.wrist_hold_sin) {
-                    let kin = JointVector::from([theta1, theta2, theta3, theta4, theta5, theta6]);
-                    let user = arm.to_user(&kin);
-                    out[k] = IkCandidate {
-                        label: Label::ALL[k],
-                        joints_rad: user,
-                        limit_excess_rad: arm.limit_excess(&user),
-                    };
-                    k += 1;
-                }
-            }
+    /// Kinematic joints of the arm branch (`reach`, `elbow`) with its (NoFlip,
+    /// Flip) wrists.
+    #[inline]
+    fn arm_branch(&self, sh: &Shared, reach: Reach, elbow: Elbow) -> [JointVector; 2] {
+        let (theta1, s1, c1, r, phi) = if reach == Reach::Back {
+            (
+                sh.theta1_forward + PI,
+                -sh.s1f,
+                -sh.c1f,
+                -sh.r_forward,
+                PI - sh.phi_forward,
+            )
+        } else {
+            (
+                sh.theta1_forward,
+                sh.s1f,
+                sh.c1f,
+                sh.r_forward,
+                sh.phi_forward,
+            )
+        };
+        // Up when r·c3 < 0; on the axis (r = 0) treat the reach as forward.
+        let up_takes_plus = r < 0.0;
+        let plus = (elbow == Elbow::Up) == up_takes_plus;
+        let (theta3, theta2) = if plus {
+            (sh.theta3_plus, phi - sh.elbow_plus)
+        } else {
+            (PI - sh.theta3_plus, phi + sh.elbow_plus)
+        };
+        let (s23, c23) = sin_cos(theta2 + theta3);
+        // R03 = Rz(θ1)·Rx(π/2)·Rz(θ2+θ3), columns written out.
+        let r03 = Matrix3::new(
+            c1 * c23,
+            -c1 * s23,
+            s1, //
+            s1 * c23,
+            -s1 * s23,
+            -c1, //
+            s23,
+            c23,
+            0.0,
+        );
+        let m = r03.transpose() * sh.rotation;
+        // Q = Rx(π/2)·R36: rows (m0, −m2, m1).
+        let q = Matrix3::new(
+            m[(0, 0)],
+            m[(0, 1)],
+            m[(0, 2)], //
+            -m[(2, 0)],
+            -m[(2, 1)],
+            -m[(2, 2)], //
+            m[(1, 0)],
+            m[(1, 1)],
+            m[(1, 2)],
+        );
+        wrist_angles(&q, sh.previous_theta4, self.wrist_hold_sin).map(|(theta4, theta5, theta6)| {
+            JointVector::from([theta1, theta2, theta3, theta4, theta5, theta6])
+        })
+    }
+}
+
+/// What the branches of one target share (see [`AnalyticIk::solve_all`]): angles
+/// in rad (kinematic), lengths in mm, frames the shoulder frame.
+struct Shared {
+    /// Rotation of the last DH frame in the shoulder frame.
+    rotation: Matrix3<f64>,
+    /// θ₁ of the Forward reach, and its sine and cosine.
+    theta1_forward: f64,
+    s1f: f64,
+    c1f: f64,
+    /// `r = c₁pₓ + s₁p_y` of the Forward reach.
+    r_forward: f64,
+    /// θ₃ for `c₃ = +|c₃|`.
+    theta3_plus: f64,
+    /// `atan2(k₂, k₁)` for `c₃ = +|c₃|`.
+    elbow_plus: f64,
+    /// `atan2(p_z, r)` of the Forward reach.
+    phi_forward: f64,
+    /// Previous kinematic θ₄, kept at the wrist singularity (and held below
+    /// the wrist hold).
+    previous_theta4: f64,
+}
+
+/// The candidate of `label` with kinematic joints `kin`: user joints and limit excess.
+#[inline]
+fn candidate(arm: &SerialArm, label: Label, kin: &JointVector) -> IkCandidate {
+    let user = arm.to_user(kin);
+    IkCandidate {
+        label,
+        joints_rad: user,
+        limit_excess_rad: arm.limit_excess(&user),
+    }
+}
+
+/// The running choice of [`select`] over candidates offered in the order of
+/// [`Label::ALL`]: the nearest within limits, and the nearest of all.
+struct Pick {
+    best: Option<(f64, IkCandidate)>,
+    nearest: (f64, IkCandidate),
+}
+
+impl Pick {
+    fn new(first: IkCandidate, previous_rad: &JointVector) -> Pick {
+        let d = joint_distance_squared(&first.joints_rad, previous_rad);
+        Pick {
+            best: first.within_limits().then_some((d, first)),
+            nearest: (d, first),
         }
-        Ok(out)
+    }
+
+    #[inline]
+    fn offer(&mut self, c: IkCandidate, previous_rad: &JointVector) {
+        let d = joint_distance_squared(&c.joints_rad, previous_rad);
+        // Strict `<`: on a tie the earlier label stays, as in `select`.
+        if d < self.nearest.0 {
+            self.nearest = (d, c);
+        }
+        if c.within_limits() && self.best.is_none_or(|(bd, _)| d < bd) {
+            self.best = Some((d, c));
+        }
+    }
+
+    fn finish(self, stance: Stance) -> Result<IkSolution, IkError> {
+        match self.best {
+            Some((_, c)) => Ok(IkSolution {
+                label: c.label,
+                joints_rad: c.joints_rad,
+            }),
+            None => Err(IkError::JointLimits {
+                stance,
+                nearest: self.nearest.1.label,
+                excess: LimitExcess {
+                    joints_rad: self.nearest.1.joints_rad,
+                    excess_rad: self.nearest.1.limit_excess_rad,
+                },
+            }),
+        }
     }
 }
 
@@ -577,11 +736,7 @@ fn wrist_angles(q: &Matrix3<f64>, previous_theta4: f64, hold_sin: f64) -> [(f64,
         let m02 = c4 * q[(0, 2)] + s4 * q[(1, 2)];
         let m10 = -s4 * q[(0, 0)] + c4 * q[(1, 0)];
         let m11 = -s4 * q[(0, 1)] + c4 * q[(1, 1)];
-        (
-            previous_theta4,
-            atan2(-m02, q[(2, 2)]),
-            atan2(m10, m11),
-        )
+        (previous_theta4, atan2(-m02, q[(2, 2)]), atan2(m10, m11))
     } else if s5 > WRIST_SINGULAR_SIN {
         (
             atan2(-q[(1, 2)], -q[(0, 2)]),

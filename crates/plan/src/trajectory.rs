@@ -425,7 +425,8 @@ struct Builder<'a> {
     cell: &'a Cell,
     arm: SerialArm,
     ik: AnalyticIk,
-    stance: Stance,
+    /// The branch every Cartesian sample is solved in (fixed by the pre-approach pose).
+    stance: Label,
     dt: f64,
     origin: Vector3<f64>,
     samples: Vec<Sample>,
@@ -514,7 +515,7 @@ impl Builder<'_> {
         let time = self.time();
         let sol = self
             .ik
-            .solve(&self.arm, &w.to_pose(), self.stance, &self.q)
+            .solve_label(&self.arm, &w.to_pose(), self.stance, &self.q)
             .map_err(|e| {
                 let q = self.q;
                 let prev = [Sample {
@@ -698,20 +699,6 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     let azimuth_of = |l: f64| spiral_turns.map(|t| psi0 + TAU * t * l / path_len);
 
     let origin = cell.bowl_origin_mm();
-    let mut b = Builder {
-        cell: &cell,
-        arm: arm.clone(),
-        ik,
-        stance: Stance::FREE,
-        dt,
-        origin,
-        samples: Vec::with_capacity(index(
-            tl.contact_end_s + tl.return_s + tl.final_hold_s + 60.0,
-            dt,
-        )),
-        q: *arm.ready_position(),
-    };
-    let _ = b.cell;
 
     // First contact and the pre-approach pose.
     let kind0 = pass.pieces[0].kind;
@@ -721,9 +708,10 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
         .map_err(|(_, g)| PlanError::Reachability(format!("no first contact (gap {g} mm)")))?;
     let pitch0 = pass.pitch(kind0, p0);
     let yaw0 = azimuth_of(0.0).unwrap_or(0.0);
-    let first_sp = b.world(&first.tcp, yaw0);
+    let first_sp = b_world(origin, &first.tcp, yaw0);
     let pre_sp = if trajectory1 {
-        b.world(
+        b_world(
+            origin,
             &(first.tcp + Vector3::new(-tl.arc_radius_mm, 0.0, tl.arc_radius_mm)),
             0.0,
         )
@@ -739,14 +727,28 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
         roll: 0.0,
     };
     let ready = *arm.ready_position();
-    let sol = b.ik.solve(&arm, &pre.to_pose(), Stance::FREE, &ready).map_err(|e| {
+    let sol = ik.solve(&arm, &pre.to_pose(), Stance::FREE, &ready).map_err(|e| {
         PlanError::Reachability(format!(
             "the pre-approach pose (x {:.1} y {:.1} z {:.1} mm, pitch {:.3} rad) has no solution: {e}",
             pre.x, pre.y, pre.z, pre.pitch
         ))
     })?;
+    // Every Cartesian sample from here on is solved in this one branch.
     let stance_label: Label = sol.label;
-    b.stance = Stance::exactly(stance_label);
+    let mut b = Builder {
+        cell: &cell,
+        arm: arm.clone(),
+        ik,
+        stance: stance_label,
+        dt,
+        origin,
+        samples: Vec::with_capacity(index(
+            tl.contact_end_s + tl.return_s + tl.final_hold_s + 60.0,
+            dt,
+        )),
+        q: ready,
+    };
+    let _ = b.cell;
     let q_pre = sol.joints_rad;
     let dq = (q_pre - ready).abs().max();
     let joint_move_s =
@@ -930,7 +932,7 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
             pitch: leave_pitch,
             roll: 0.0,
         };
-        b.ik.solve(&arm, &w.to_pose(), b.stance, &last.joints_rad)
+        b.ik.solve_label(&arm, &w.to_pose(), b.stance, &last.joints_rad)
             .map(|s| s.joints_rad)
             .unwrap_or(last.joints_rad)
     } else {
