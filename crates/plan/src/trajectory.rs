@@ -143,6 +143,12 @@ struct ContactPath {
     shape: crate::tool::ContactShape,
     pieces: Vec<Piece>,
     durations: Vec<f64>,
+    /// The touches on either side of the rim's inside edge (rim top just before it,
+    /// wall at it) that the world-mode edge pivot interpolates between, or the
+    /// contact failure there: solved on first use (the same cold solves every pivot
+    /// sample made before, and so the same numbers), since they do not depend on the
+    /// pivot parameter.
+    edge_ends: std::cell::OnceCell<Result<(Touch, Touch), (f64, f64)>>,
 }
 
 impl ContactPath {
@@ -178,14 +184,31 @@ impl ContactPath {
         p: f64,
         warm: Option<(f64, f64)>,
     ) -> Result<Touch, (f64, f64)> {
+        self.solve_pitched(kind, p, warm).map(|(t, _)| t)
+    }
+
+    /// [`Self::solve`] and [`Self::pitch`] at once: the sample loop needs both, and
+    /// the surface point (one path evaluation) is shared; the pitch is computed by the
+    /// same expression as in [`Self::pitch`], so it is the same number.
+    fn solve_pitched(
+        &self,
+        kind: PieceKind,
+        p: f64,
+        warm: Option<(f64, f64)>,
+    ) -> Result<(Touch, f64), (f64, f64)> {
         if kind == PieceKind::EdgePivot && self.mode == OrientationMode::World {
             // Fixed orientation: the pad's face slides over the edge along the straight
             // line from its pose on the rim top to its pose on the wall (both in the pad
             // plane through the edge point K), lifted along −u wherever the pad would
             // cut the rim's top beside K (the edge is a circle, the pad is flat).
-            let edge = self.path.wall_start_mm();
-            let a = self.solve(PieceKind::Surface, edge - 1e-9, None)?;
-            let b = self.solve(PieceKind::Surface, edge, None)?;
+            let ends = *self.edge_ends.get_or_init(|| {
+                let edge = self.path.wall_start_mm();
+                Ok((
+                    self.solve(PieceKind::Surface, edge - 1e-9, None)?,
+                    self.solve(PieceKind::Surface, edge, None)?,
+                ))
+            });
+            let (a, b) = ends?;
             let x = (p / FRAC_PI_2).clamp(0.0, 1.0);
             let line = a.tcp + (b.tcp - a.tcp) * x;
             let r = ry(pitch_for(self.mode, self.theta, 0.0));
@@ -199,12 +222,18 @@ impl ContactPath {
             };
             // No warm start here: see `touch_over_edge`.
             let _ = warm;
+            // The edge pivot's slope parameter is `p` itself (see `Self::point`).
+            let pitch = pitch_for(self.mode, self.theta, p);
             return touch_over_edge(self.path.profile(), &at, &r, self.shape)
+                .map(|t| (t, pitch))
                 .map_err(|e| (p, e.gap_mm));
         }
         let (at, slope) = self.point(kind, p);
-        let r = ry(pitch_for(self.mode, self.theta, slope));
-        touch(self.path.profile(), &at, &r, self.shape, warm).map_err(|e| (p, e.gap_mm))
+        let pitch = pitch_for(self.mode, self.theta, slope);
+        let r = ry(pitch);
+        touch(self.path.profile(), &at, &r, self.shape, warm)
+            .map(|t| (t, pitch))
+            .map_err(|e| (p, e.gap_mm))
     }
 
     fn table(&self, kind: PieceKind, p0: f64, p1: f64) -> Result<Piece, (f64, f64)> {
@@ -371,6 +400,7 @@ impl ContactPath {
             shape,
             pieces: Vec::new(),
             durations: Vec::new(),
+            edge_ends: std::cell::OnceCell::new(),
         };
         let length = cp.path.length_mm();
         let edge = cp.path.wall_start_mm();
@@ -839,7 +869,7 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
                 warm = None;
                 seg_prev = seg;
             }
-            let touch = match pass.solve(kind, param, warm) {
+            let (touch, pitch) = match pass.solve_pitched(kind, param, warm) {
                 Ok(t) => t,
                 Err((_, g)) => {
                     let time = b.time();
@@ -867,7 +897,6 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
             }
             let sp = b.world(&touch.tcp, psi);
             let c = b.world(&touch.contact, psi);
-            let pitch = pass.pitch(kind, param);
             b.push_cartesian(sp, psi, pitch, Some(c), azimuth_of(l), event)?;
         }
         if spiral_turns.is_some() {
