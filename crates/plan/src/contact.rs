@@ -28,7 +28,7 @@ use arm::Pose;
 use cell::BowlProfile;
 use nalgebra::{Matrix3, Vector3};
 
-use crate::surface::{PathPoint, gap};
+use crate::surface::{PathPoint, gap, gap_below};
 use crate::tool::ContactShape;
 
 /// Tilt below which the pad counts as flush and C₀ shrinks towards S: sin 5°.
@@ -100,12 +100,17 @@ impl Rim<'_> {
     /// [`Rim::at`] with `(sin φ, cos φ)` given.
     #[inline]
     fn at_sin_cos(&self, c: &Vector3<f64>, s: f64, co: f64) -> f64 {
-        let q = Vector3::new(
+        gap3(self.profile, &self.rim_point(c, s, co))
+    }
+
+    /// The rim point at `(sin φ, cos φ)` of the pad centred at `c`, meridian frame, mm.
+    #[inline]
+    fn rim_point(&self, c: &Vector3<f64>, s: f64, co: f64) -> Vector3<f64> {
+        Vector3::new(
             c.x + self.rho * co * self.w.x,
             self.rho * s,
             c.z + self.rho * co * self.w.z,
-        );
-        gap3(self.profile, &q)
+        )
     }
 
     /// Local minimum near `phi` by parabolic steps on three points, `(φ, gap)`.
@@ -145,12 +150,14 @@ impl Rim<'_> {
         (phi, f0)
     }
 
-    /// Least gap over the scan points alone (each an exact gap value).
-    fn scan_min(&self, c: &Vector3<f64>) -> f64 {
-        scan_table()
-            .iter()
-            .map(|&(s, co)| self.at_sin_cos(c, s, co))
-            .fold(f64::INFINITY, f64::min)
+    /// Whether some scan point's gap is below `threshold` (≤ 0, mm): exactly
+    /// "the least gap over the scan points < threshold", answered from the gaps'
+    /// signs where they decide ([`gap_below`]) and stopping at the first point below.
+    fn scan_dips_below(&self, c: &Vector3<f64>, threshold: f64) -> bool {
+        scan_table().iter().any(|&(s, co)| {
+            let q = self.rim_point(c, s, co);
+            gap_below(self.profile, (q.x * q.x + q.y * q.y).sqrt(), q.z, threshold)
+        })
     }
 
     /// Global minimum over φ ∈ [0, π] for a rim whose gap has kinks (where the pad's
@@ -340,7 +347,7 @@ fn touch_with(
             let c = c0 + n * l1;
             // A warm (local) rim search may miss a rim point dipping lower elsewhere:
             // verify on the global scan and re-solve globally if one does.
-            if warm.is_some() && rim.scan_min(&c) < -LIFT_TOLERANCE_MM {
+            if warm.is_some() && rim.scan_dips_below(&c, -LIFT_TOLERANCE_MM) {
                 return touch(profile, at, rotation, shape, None);
             }
             let contact = if a1 > std::f64::consts::PI {

@@ -229,10 +229,98 @@ pub fn gap(p: &BowlProfile, r: f64, z: f64) -> f64 {
     if g < 1e-12 { z } else { f / g }
 }
 
+/// Whether [`gap`]`(p, r, z) < threshold`, exactly (the same answer for every input,
+/// NaN included), for a `threshold` ≤ 0 (mm) without evaluating the gap where its
+/// sign alone decides: the gap is ≥ 0 above the rim plane and beyond the outer wall,
+/// and on the wall piece `F/|∇F|` has the sign of `F` wherever `|∇F|` is clearly
+/// above the 1e-12 floor of [`gap`] (so the square root and the division are
+/// skipped for points in the air). For `threshold` > 0 it is the plain comparison.
+#[inline]
+pub fn gap_below(p: &BowlProfile, r: f64, z: f64, threshold: f64) -> bool {
+    if threshold > 0.0 {
+        return gap(p, r, z) < threshold;
+    }
+    let (a, rim, h, outer) = (p.flat_radius(), p.rim_radius(), p.depth(), p.outer_radius());
+    // Above the rim plane the gap is a distance or a height above it, beyond the
+    // outer wall a distance: never negative, so never below a threshold ≤ 0.
+    if z >= h || r > outer {
+        return false;
+    }
+    if r > rim || r <= a {
+        return gap(p, r, z) < threshold;
+    }
+    let big_a = p.wall_semi_axis();
+    let u = (r - a) / big_a;
+    let v = (z - h) / h;
+    let f = 1.0 - u * u - v * v;
+    // |∇F|² / 4, as in `gap`; above 1e-20 the gradient norm is ≥ 2e-10 > 1e-12, so
+    // the gap is f/|∇F| with the sign of f, and f ≥ 0 gives a gap ≥ 0.
+    let grad2 = (u / big_a).powi(2) + (v / h).powi(2);
+    if f >= 0.0 && grad2 >= 1e-20 {
+        return false;
+    }
+    gap(p, r, z) < threshold
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    proptest! {
+        /// Property: `gap_below` answers exactly `gap < threshold` over every piece of
+        /// the profile (air, wall, flat, rim top, the rim's wood, beyond the outer
+        /// wall), for thresholds ≤ 0 and > 0 including 0, −0 and the solver's −1e-7.
+        #[test]
+        fn gap_below_is_exactly_the_comparison(
+            r in -10.0f64..300.0,
+            z in -60.0f64..260.0,
+            t in prop_oneof![Just(0.0), Just(-0.0), Just(-1e-7), Just(1e-7), -5.0f64..5.0],
+        ) {
+            for dims in [BowlDimensions::NOMINAL, BowlDimensions { flat_diameter: 0.0, ..BowlDimensions::NOMINAL }] {
+                let prof = BowlProfile::new(dims).unwrap();
+                prop_assert_eq!(gap_below(&prof, r, z, t), gap(&prof, r, z) < t, "r {} z {} t {}", r, z, t);
+            }
+        }
+    }
+
+    /// Property: on the surface itself and next to the singular points of the wall
+    /// formula (the ellipse centre, where |∇F| vanishes) `gap_below` still equals the
+    /// comparison.
+    #[test]
+    fn gap_below_agrees_at_the_special_points() {
+        let prof = BowlProfile::new(BowlDimensions::NOMINAL).unwrap();
+        let (a, rim, h, outer) = (
+            prof.flat_radius(),
+            prof.rim_radius(),
+            prof.depth(),
+            prof.outer_radius(),
+        );
+        let mut points = vec![
+            (a, h),
+            (a, 0.0),
+            (rim, h),
+            (outer, h),
+            (rim, 0.5 * h),
+            (0.0, 0.0),
+        ];
+        for k in 0..=200 {
+            let x = k as f64 / 200.0;
+            let q = prof.closest(a + (rim - a) * x, h * x);
+            points.push((q.r, q.z));
+            points.push((a + 1e-11 * x, h - 1e-11));
+        }
+        for (r, z) in points {
+            for t in [0.0, -0.0, -1e-7, -1e-3, f64::NAN] {
+                assert_eq!(
+                    gap_below(&prof, r, z, t),
+                    gap(&prof, r, z) < t,
+                    "r {r} z {z} t {t}"
+                );
+            }
+        }
+        assert!(!gap_below(&prof, f64::NAN, 10.0, -1e-7));
+    }
 
     fn path() -> SurfacePath {
         SurfacePath::new(BowlProfile::new(BowlDimensions::NOMINAL).unwrap(), 0.0)
