@@ -246,7 +246,7 @@ pub fn touch(
 }
 
 /// [`touch`] for a pad passing over the rim's inside edge (Trajectory 1 in world
-/// mode): every rim search is the dense global one ([`DENSE_SCAN`] samples and a
+/// mode): every rim search is the dense global one (`DENSE_SCAN` = 360 samples and a
 /// golden-section refinement) and no warm start is used, because there the pad's
 /// rim dips into the rim's top beside the edge, where the gap along the rim has
 /// kinks on which the local parabolic search stalls by up to tenths of a millimetre
