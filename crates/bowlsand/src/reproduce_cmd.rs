@@ -42,13 +42,17 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<i32> {
         .map(|r| r.table)
         .collect();
     if let Some(bad) = args.tables.iter().find(|t| !known.contains(t)) {
-        eprintln!("error: --tables: no Table {bad} in the thesis's results (known: 5.1–5.12, D.1–D.3)");
+        eprintln!(
+            "error: --tables: no Table {bad} in the thesis's results (known: 5.1–5.12, D.1–D.3)"
+        );
         return Ok(2);
     }
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let dir = args.out.unwrap_or_else(|| PathBuf::from("runs/reproduction"));
+    let dir = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("runs/reproduction"));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let started = Instant::now();
     let progress = |done: usize, total: usize| {
@@ -62,7 +66,13 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<i32> {
         );
         let _ = std::io::stderr().flush();
     };
-    let results = reproduce(&base, &args.tables, jobs, Some(&dir.join("runs")), &progress)?;
+    let results = reproduce(
+        &base,
+        &args.tables,
+        jobs,
+        Some(&dir.join("runs")),
+        &progress,
+    )?;
     eprintln!();
     let findings = lab::findings::check(&results);
     print!("{}", tables_text(&results));

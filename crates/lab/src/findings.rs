@@ -76,14 +76,23 @@ pub fn check(results: &[RowResult]) -> Vec<Finding> {
         "1",
         "K_t = 2 gives lower position and higher force RMSE than K_t = 0.25; K_t = 0.125 is worse on both than 0.25 (Table 5.1)",
         (|| {
-            let (a, b, c) = (s("5.1", "Test 1")?, s("5.1", "Test 2")?, s("5.1", "Test 3")?);
+            let (a, b, c) = (
+                s("5.1", "Test 1")?,
+                s("5.1", "Test 2")?,
+                s("5.1", "Test 3")?,
+            );
             let held = pos(&a) < pos(&b)
                 && force(&a) > force(&b)
                 && pos(&c) > pos(&b)
                 && force(&c) > force(&b);
             Some((
                 held,
-                format!("K_t 2: {}; 0.25: {}; 0.125: {}", fmt4(&a), fmt4(&b), fmt4(&c)),
+                format!(
+                    "K_t 2: {}; 0.25: {}; 0.125: {}",
+                    fmt4(&a),
+                    fmt4(&b),
+                    fmt4(&c)
+                ),
             ))
         })(),
     );

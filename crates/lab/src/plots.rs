@@ -396,7 +396,10 @@ fn draw_tuned<DB: DrawingBackend>(
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let root = root
-        .titled("Tuned controllers (Table 5.12): thesis vs simulated", (FONT, 22))
+        .titled(
+            "Tuned controllers (Table 5.12): thesis vs simulated",
+            (FONT, 22),
+        )
         .map_err(|e| e.to_string())?;
     let areas = root.split_evenly((2, 1));
     let colours = [
@@ -453,7 +456,11 @@ fn draw_tuned<DB: DrawingBackend>(
             .label_style((FONT, 12))
             .draw()
             .map_err(|e| e.to_string())?;
-        let axis = if panel == 0 { ["E_p^x", "E_p^z"] } else { ["E_f^x", "E_f^z"] };
+        let axis = if panel == 0 {
+            ["E_p^x", "E_p^z"]
+        } else {
+            ["E_f^x", "E_f^z"]
+        };
         for k in 0..4 {
             let c = colours[k];
             let label = format!(

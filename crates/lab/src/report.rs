@@ -66,8 +66,8 @@ fn row_cells(s: &Scenario, rmse: Option<&Rmse>) -> (Vec<String>, Vec<String>) {
             "S_p−p x",
             "S_p−p z",
         ]
-            .iter()
-            .map(|h| h.to_string()),
+        .iter()
+        .map(|h| h.to_string()),
     );
     let sf = setpoints(s);
     let mut values = vec![

@@ -87,9 +87,7 @@ pub fn parse_rows(text: &str) -> Result<Vec<ThesisRow>, String> {
             return Err(at(format!("{} fields, expected 22", f.len())));
         }
         let num = |k: usize| opt(f[k]).map_err(at);
-        let need = |k: usize, name: &str| {
-            num(k)?.ok_or_else(|| at(format!("{name} is missing")))
-        };
+        let need = |k: usize, name: &str| num(k)?.ok_or_else(|| at(format!("{name} is missing")));
         let sf = match (num(6)?, num(7)?, num(8)?) {
             (Some(x), Some(y), Some(z)) => Some([x, y, z]),
             _ => None,
@@ -444,11 +442,7 @@ pub fn agreement<'a>(results: impl IntoIterator<Item = &'a RowResult>) -> Agreem
             median(&mut per[2]),
             median(&mut per[3]),
         ],
-        within_factor_2: if n > 0 {
-            within as f64 / n as f64
-        } else {
-            0.0
-        },
+        within_factor_2: if n > 0 { within as f64 / n as f64 } else { 0.0 },
         spearman_position: spearman(&pos),
         spearman_force: spearman(&force),
     }
@@ -469,7 +463,11 @@ mod tests {
         assert_eq!(best.k_t, Some(0.25));
         let no_bowl = rows.iter().find(|r| r.tool == "none").unwrap();
         assert_eq!(no_bowl.rmse[2], None);
-        assert!(parse_rows("h\n5.1,x,FO/PD\n").unwrap_err().contains("line 2"));
+        assert!(
+            parse_rows("h\n5.1,x,FO/PD\n")
+                .unwrap_err()
+                .contains("line 2")
+        );
     }
 
     #[test]
@@ -482,9 +480,17 @@ mod tests {
         assert_eq!(s.controller.law, LawKind::Bw);
         assert_eq!(s.controller.fp, 6.3);
         assert_eq!(s.controller.k_t, 3.33);
-        let t1 = rows.iter().find(|r| r.trajectory == 1).unwrap().scenario(&base);
+        let t1 = rows
+            .iter()
+            .find(|r| r.trajectory == 1)
+            .unwrap()
+            .scenario(&base);
         assert_eq!(t1.trajectory, plan::TrajectoryKind::Thesis1);
-        let pd = rows.iter().find(|r| r.controller == "PD").unwrap().scenario(&base);
+        let pd = rows
+            .iter()
+            .find(|r| r.controller == "PD")
+            .unwrap()
+            .scenario(&base);
         assert_eq!(pd.controller.activation, Activation::Never);
         assert_eq!(pd.tool, ToolKind::None);
         let names: Vec<String> = rows.iter().map(|r| r.scenario(&base).name).collect();

@@ -101,9 +101,20 @@ pub fn tables_text(results: &[RowResult]) -> String {
     let mut out = String::new();
     for table in tables_in_order(results) {
         let rows: Vec<&RowResult> = results.iter().filter(|r| r.row.table == table).collect();
-        let _ = writeln!(out, "\nTable {table}   (thesis | simulated; * beyond a factor of 2)");
-        let pw = rows.iter().map(|r| params(r).chars().count()).max().unwrap_or(0);
-        let lw = rows.iter().map(|r| r.row.row.chars().count()).max().unwrap_or(0);
+        let _ = writeln!(
+            out,
+            "\nTable {table}   (thesis | simulated; * beyond a factor of 2)"
+        );
+        let pw = rows
+            .iter()
+            .map(|r| params(r).chars().count())
+            .max()
+            .unwrap_or(0);
+        let lw = rows
+            .iter()
+            .map(|r| r.row.row.chars().count())
+            .max()
+            .unwrap_or(0);
         let _ = writeln!(
             out,
             "  {:lw$}  {:pw$}  {:>14} {:>14} {:>14} {:>14}",
@@ -132,7 +143,10 @@ pub fn tables_text(results: &[RowResult]) -> String {
                 notes.push(format!("    ! {} not run: {f}", r.row.row));
             }
             if let Some(stop) = &r.stop {
-                notes.push(format!("    ! {} ended in the safe stop: {stop}", r.row.row));
+                notes.push(format!(
+                    "    ! {} ended in the safe stop: {stop}",
+                    r.row.row
+                ));
             }
         }
         for n in notes {
@@ -181,10 +195,16 @@ pub fn markdown(results: &[RowResult], findings: &[Finding], figure: Option<&str
     out.push_str("Each RMSE cell is `thesis | simulated`; `*` marks a factor of 2 or more.\n");
     for table in tables_in_order(results) {
         let _ = writeln!(out, "\n## Table {table}\n");
-        let _ = writeln!(out, "| row | parameters | {} | assumptions |", METRICS.join(" | "));
+        let _ = writeln!(
+            out,
+            "| row | parameters | {} | assumptions |",
+            METRICS.join(" | ")
+        );
         let _ = writeln!(out, "|---|---|---|---|---|---|---|");
         for r in results.iter().filter(|r| r.row.table == table) {
-            let cells: Vec<String> = (0..4).map(|m| cell(r.row.rmse[m], r.simulated[m]).0).collect();
+            let cells: Vec<String> = (0..4)
+                .map(|m| cell(r.row.rmse[m], r.simulated[m]).0)
+                .collect();
             let mut a = r.row.assumptions();
             if let Some(s) = &r.shared_with {
                 a.push(format!("same run as {s}"));

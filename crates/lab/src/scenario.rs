@@ -879,7 +879,16 @@ pub static KEYS: &[KeySpec] = &[
         key: "controller.overrange",
         doc: "a reading beyond the sensor's range: stop (safe stop) or continue with the saturated reading (the thesis's rig had no such stop)",
         kind: KeyKind::Choice(&["stop", "continue"]),
-        get: |s| Value::Text(if s.controller.stop_on_overrange { "stop" } else { "continue" }.into()),
+        get: |s| {
+            Value::Text(
+                if s.controller.stop_on_overrange {
+                    "stop"
+                } else {
+                    "continue"
+                }
+                .into(),
+            )
+        },
         set: |s, v| s.controller.stop_on_overrange = v.text() != "continue",
     },
     KeySpec {
