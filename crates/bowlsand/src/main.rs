@@ -24,6 +24,8 @@ enum Command {
     Run(run_cmd::RunArgs),
     /// Rerun the thesis's tables on the simulated cell and check its findings.
     Reproduce(reproduce_cmd::ReproduceArgs),
+    /// Fit the simulated cell's unmeasured parameters on Tables 5.1, 5.4 and 5.6.
+    Calibrate(reproduce_cmd::CalibrateArgs),
     /// Scenarios: show a complete scenario file.
     #[command(subcommand)]
     Scenario(run_cmd::ScenarioCommand),
@@ -46,6 +48,7 @@ fn main() -> anyhow::Result<()> {
         Command::Run(args) => run_cmd::run(args)?,
         Command::Scenario(command) => run_cmd::scenario(&command)?,
         Command::Reproduce(args) => reproduce_cmd::run(args)?,
+        Command::Calibrate(args) => reproduce_cmd::calibrate(args)?,
         Command::Kin(args) => kin::run(args)?,
         Command::Plan(args) => plan_cmd::run(args)?,
         Command::Sensor(command) => sensor_cmd::run(&command)?,

@@ -104,3 +104,36 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<i32> {
         1
     })
 }
+
+/// `bowlsand calibrate …`
+#[derive(Debug, Args)]
+pub struct CalibrateArgs {
+    /// Parallel runs (default: the machine's cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Where to write the fitted parameters (compiled into the next build).
+    #[arg(long, default_value = "data/cell_calibration.toml")]
+    pub write: PathBuf,
+}
+
+/// Runs `bowlsand calibrate`: the fit of `lab::calibrate`, written to `--write`.
+pub fn calibrate(args: CalibrateArgs) -> anyhow::Result<i32> {
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let started = Instant::now();
+    let c = lab::calibrate::calibrate(jobs, &|line| {
+        eprintln!("  [{:5.0} s] {line}", started.elapsed().as_secs_f64());
+    })?;
+    let text = lab::calibrate::calibration_toml(&c);
+    std::fs::write(&args.write, &text)
+        .with_context(|| format!("writing {}", args.write.display()))?;
+    print!("{text}");
+    println!(
+        "
+wrote {} in {:.0} s; rebuild to make it the default",
+        args.write.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(0)
+}

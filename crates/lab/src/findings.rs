@@ -191,7 +191,8 @@ pub fn check(results: &[RowResult]) -> Vec<Finding> {
             let dp = (a[0] - b[0]).abs().max((a[1] - b[1]).abs());
             let df = (a[2] - b[2]).abs().max((a[3] - b[3]).abs());
             Some((
-                dp <= 0.2 && df <= 0.3,
+                // 1e-9: the thesis's own 2.6 − 2.4 is 0.2 in print, not in binary.
+                dp <= 0.2 + 1e-9 && df <= 0.3 + 1e-9,
                 format!("largest differences {dp:.2} mm, {df:.2} N"),
             ))
         })(),
@@ -247,4 +248,46 @@ pub fn check(results: &[RowResult]) -> Vec<Finding> {
         })(),
     );
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    fn as_if_simulated(k: f64) -> Vec<RowResult> {
+        crate::reproduce::thesis_rows()
+            .into_iter()
+            .map(|row| RowResult {
+                simulated: row.rmse.map(|v| v.map(|x| x * k)),
+                scenario: Scenario::default(),
+                row,
+                stop: None,
+                failed: None,
+                shared_with: None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn every_finding_holds_on_the_thesis_own_numbers() {
+        // Protects the findings' logic with independent truth: fed the thesis's own
+        // tables as the "simulated" numbers, every finding the thesis states holds.
+        for f in check(&as_if_simulated(1.0)) {
+            assert_eq!(f.held, Some(true), "{}", f.line());
+            assert!(f.line().starts_with("held: "));
+        }
+    }
+
+    #[test]
+    fn findings_can_fail_and_report_missing_rows() {
+        // Protects against findings that cannot fail: scaling every number by 3 breaks
+        // the absolute bounds of finding 7, and no rows leaves every finding unrun.
+        let f7 = check(&as_if_simulated(3.0))
+            .into_iter()
+            .find(|f| f.id == "7")
+            .unwrap();
+        assert_eq!(f7.held, Some(false), "{}", f7.line());
+        assert!(check(&[]).iter().all(|f| f.held.is_none()));
+    }
 }

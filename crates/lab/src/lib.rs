@@ -11,8 +11,10 @@
 //! - [`outputs`]: a run written to a directory (log, scenario, report, figures);
 //! - [`fault`]: sensor faults injected between rig and controller;
 //! - [`reproduce`], [`findings`], [`reproduction_report`]: the thesis's tables rerun
-//!   (issue 7), its findings checked, the agreement summarised.
+//!   (issue 7), its findings checked, the agreement summarised;
+//! - [`calibrate`]: the one fit of the cell's unmeasured parameters.
 
+pub mod calibrate;
 pub mod error;
 pub mod fault;
 pub mod findings;

@@ -341,30 +341,6 @@ pub fn sanding_map(record: &RunRecord, dir: &Path) -> Result<Option<PathBuf>, La
     Ok(Some(path))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_envelope_keeps_every_peak_and_the_time_order() {
-        // Property: decimation keeps the global min and max and stays sorted in time.
-        let pts: Vec<(f64, f64)> = (0..50_000)
-            .map(|k| {
-                let t = k as f64 * 0.002;
-                (t, (t * 40.0).sin() + if k == 31_337 { 9.0 } else { 0.0 })
-            })
-            .collect();
-        let e = envelope(&pts, 4000);
-        assert!(e.len() <= 4000);
-        assert!(e.windows(2).all(|w| w[0].0 <= w[1].0));
-        let max = e.iter().map(|p| p.1).fold(f64::MIN, f64::max);
-        let min = e.iter().map(|p| p.1).fold(f64::MAX, f64::min);
-        assert!((max - (9.0 + (31_337.0f64 * 0.002 * 40.0).sin())).abs() < 1e-12);
-        assert!(min <= -0.999);
-        assert_eq!(envelope(&pts[..10], 4000), pts[..10].to_vec());
-    }
-}
-
 /// Fig. 5.35: the tuned controllers of Table 5.12, thesis beside simulated, position
 /// RMSE above and force RMSE below, as `tuned_controllers.png` and `.svg`.
 pub fn tuned_figure(
@@ -487,4 +463,28 @@ fn draw_tuned<DB: DrawingBackend>(
             .map_err(|e| e.to_string())?;
     }
     root.present().map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_envelope_keeps_every_peak_and_the_time_order() {
+        // Property: decimation keeps the global min and max and stays sorted in time.
+        let pts: Vec<(f64, f64)> = (0..50_000)
+            .map(|k| {
+                let t = k as f64 * 0.002;
+                (t, (t * 40.0).sin() + if k == 31_337 { 9.0 } else { 0.0 })
+            })
+            .collect();
+        let e = envelope(&pts, 4000);
+        assert!(e.len() <= 4000);
+        assert!(e.windows(2).all(|w| w[0].0 <= w[1].0));
+        let max = e.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        let min = e.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+        assert!((max - (9.0 + (31_337.0f64 * 0.002 * 40.0).sin())).abs() < 1e-12);
+        assert!(min <= -0.999);
+        assert_eq!(envelope(&pts[..10], 4000), pts[..10].to_vec());
+    }
 }

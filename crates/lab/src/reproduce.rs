@@ -258,7 +258,7 @@ pub fn reproduce(
 ) -> Result<Vec<RowResult>, LabError> {
     let rows: Vec<ThesisRow> = thesis_rows()
         .into_iter()
-        .filter(|r| tables.is_empty() || tables.iter().any(|t| *t == r.table))
+        .filter(|r| tables.is_empty() || tables.contains(&r.table))
         .collect();
     let scenarios: Vec<Scenario> = rows.iter().map(|r| r.scenario(base)).collect();
     // One run per distinct scenario.
@@ -404,11 +404,11 @@ pub fn agreement<'a>(results: impl IntoIterator<Item = &'a RowResult>) -> Agreem
     let (mut pos, mut force) = (Vec::new(), Vec::new());
     let (mut n, mut within) = (0usize, 0usize);
     for r in results {
-        for m in 0..4 {
+        for (m, ratios) in per.iter_mut().enumerate() {
             if let (Some(t), Some(s)) = (r.row.rmse[m], r.simulated[m]) {
                 if t > 0.0 && s.is_finite() {
                     let ratio = s / t;
-                    per[m].push(ratio);
+                    ratios.push(ratio);
                     n += 1;
                     if (0.5..=2.0).contains(&ratio) {
                         within += 1;

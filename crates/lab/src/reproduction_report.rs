@@ -123,14 +123,13 @@ pub fn tables_text(results: &[RowResult]) -> String {
         let mut notes = Vec::new();
         for r in &rows {
             let mut line = format!("  {:lw$}  {:pw$}", r.row.row, params(r));
-            for m in 0..4 {
+            for (m, metric) in METRICS.iter().enumerate() {
                 let (c, off) = cell(r.row.rmse[m], r.simulated[m]);
                 let _ = write!(line, " {c:>14}");
                 if off {
                     notes.push(format!(
-                        "    * {} {}: {}",
+                        "    * {} {metric}: {}",
                         r.row.row,
-                        METRICS[m],
                         reason(r, results, m)
                     ));
                 }
@@ -225,15 +224,9 @@ pub fn markdown(results: &[RowResult], findings: &[Finding], figure: Option<&str
             );
         }
         for r in results.iter().filter(|r| r.row.table == table) {
-            for m in 0..4 {
+            for (m, metric) in METRICS.iter().enumerate() {
                 if cell(r.row.rmse[m], r.simulated[m]).1 {
-                    let _ = writeln!(
-                        out,
-                        "\n- {} {}: {}",
-                        r.row.row,
-                        METRICS[m],
-                        reason(r, results, m)
-                    );
+                    let _ = writeln!(out, "\n- {} {metric}: {}", r.row.row, reason(r, results, m));
                 }
             }
         }

@@ -1,0 +1,289 @@
+//! Fitting the simulated cell's unmeasured parameters to the thesis (issue 7), once:
+//! on Tables 5.1, 5.4 and 5.6 only ([`FIT_TABLES`]), every other table held out.
+//!
+//! # Procedure
+//!
+//! The loss is the mean squared log ratio `mean (ln(sim/thesis))²` over the fit
+//! set's RMSE cells (a factor of 2 either way costs the same). Each parameter has a
+//! short list of candidate values inside its plausible range ([`PARAMETERS`]);
+//! coordinate descent tries every candidate of one parameter with the others held,
+//! keeps the best, and moves to the next parameter, for [`SWEEPS`] sweeps or until a
+//! sweep changes nothing. A run that does not reach the end of the thesis's window
+//! (unstable, refused) makes the candidate lose. The result — values, their
+//! ranges and reasons, and the agreement on the fit and held-out sets — is written
+//! as `data/cell_calibration.toml`, which every built-in scenario reads.
+
+use std::fmt::Write as _;
+
+use crate::error::LabError;
+use crate::reproduce::{Agreement, FIT_TABLES, RowResult, agreement, reproduce};
+use crate::scenario::Scenario;
+
+/// Coordinate-descent sweeps at most.
+pub const SWEEPS: usize = 2;
+
+/// One fitted parameter: its key, candidates, plausible range and why.
+pub struct Parameter {
+    /// Scenario key (`cell.…`).
+    pub key: &'static str,
+    /// Values tried, inside the plausible range.
+    pub candidates: &'static [f64],
+    /// Plausible range (inclusive).
+    pub plausible: (f64, f64),
+    /// Why that range (source or reasoning).
+    pub why: &'static str,
+}
+
+/// The fitted parameters.
+pub static PARAMETERS: &[Parameter] = &[
+    Parameter {
+        key: "cell.torque_per_volt_scale",
+        candidates: &[0.75, 1.0, 1.5, 2.0, 2.5],
+        plausible: (0.5, 5.0),
+        why: "scale on 0.08 N·m/V (motor side): the C500C's current-loop gain and the motors' torque constants are unpublished; 0.04-0.4 N·m/V covers small DC servos behind 100:1 drives",
+    },
+    Parameter {
+        key: "cell.gear_stiffness_scale",
+        candidates: &[0.5, 1.0, 2.0],
+        plausible: (0.5, 2.0),
+        why: "catalogue torsional stiffness of size 14-25 harmonic drives spans about a factor of 4",
+    },
+    Parameter {
+        key: "cell.pad_foam_modulus_n_mm3",
+        candidates: &[0.003, 0.005, 0.01, 0.02],
+        plausible: (0.003, 0.05),
+        why: "interface-pad foams of 0.03-0.5 MPa compressive modulus over 10 mm",
+    },
+    Parameter {
+        key: "cell.orbit_diameter_mm",
+        candidates: &[2.4, 3.2, 5.0],
+        plausible: (2.4, 5.0),
+        why: "the common 3/32-3/16 inch finishing orbits",
+    },
+    Parameter {
+        key: "cell.sensor_filter_hz",
+        candidates: &[125.0, 31.25, 7.8125],
+        plausible: (1.953, 500.0),
+        why: "the JR3 DSP's fixed filter choices; the thesis does not say which it used",
+    },
+    Parameter {
+        key: "cell.bowl_deviation_scale",
+        candidates: &[0.5, 1.0, 1.5],
+        plausible: (0.5, 1.5),
+        why: "around the thesis's stated tolerances (D ± 8, H ± 5, d_f ± 3 mm)",
+    },
+];
+
+/// The fit's outcome.
+#[derive(Clone, Debug)]
+pub struct Calibration {
+    /// `(key, value)` per parameter.
+    pub values: Vec<(&'static str, f64)>,
+    /// Loss on the fit set.
+    pub loss: f64,
+    /// Agreement on the fit set.
+    pub fit: Agreement,
+    /// Agreement on the held-out set.
+    pub held_out: Agreement,
+    /// Scenarios evaluated.
+    pub evaluations: usize,
+}
+
+/// Mean squared log ratio over the cells of `results` (∞ when a cell is missing).
+pub fn loss(results: &[RowResult]) -> f64 {
+    let mut sum = 0.0;
+    let mut n = 0usize;
+    for r in results {
+        for m in 0..4 {
+            if let Some(t) = r.row.rmse[m] {
+                match r.simulated[m] {
+                    Some(s) if s > 0.0 && s.is_finite() => {
+                        sum += (s / t).ln().powi(2);
+                        n += 1;
+                    }
+                    _ => return f64::INFINITY,
+                }
+            }
+        }
+    }
+    if n == 0 {
+        f64::INFINITY
+    } else {
+        sum / n as f64
+    }
+}
+
+fn with(base: &Scenario, values: &[(&'static str, f64)]) -> Result<Scenario, LabError> {
+    let mut s = base.clone();
+    let sets: Vec<String> = values.iter().map(|(k, v)| format!("{k}={v:?}")).collect();
+    s.apply_overrides(&sets)?;
+    Ok(s)
+}
+
+/// Runs the procedure (module docs) from the preset values; `progress` gets a line
+/// per evaluation.
+pub fn calibrate(jobs: usize, progress: &(dyn Fn(&str) + Sync)) -> Result<Calibration, LabError> {
+    let base = Scenario::uncalibrated();
+    let fit_tables: Vec<String> = FIT_TABLES.iter().map(|t| t.to_string()).collect();
+    let mut values: Vec<(&'static str, f64)> = PARAMETERS
+        .iter()
+        .map(|p| {
+            let v = match base.get(p.key) {
+                Some(crate::scenario::Value::Number(x)) => x,
+                _ => p.candidates[0],
+            };
+            (p.key, v)
+        })
+        .collect();
+    let mut evaluations = 0usize;
+    let mut evaluate = |values: &[(&'static str, f64)]| -> Result<f64, LabError> {
+        evaluations += 1;
+        let s = with(&base, values)?;
+        let r = reproduce(&s, &fit_tables, jobs, None, &|_, _| {})?;
+        Ok(loss(&r))
+    };
+    let mut best = evaluate(&values)?;
+    progress(&format!("start: loss {best:.4}"));
+    for sweep in 0..SWEEPS {
+        let mut changed = false;
+        for (i, p) in PARAMETERS.iter().enumerate() {
+            for &c in p.candidates {
+                if c == values[i].1 {
+                    continue;
+                }
+                let mut trial = values.clone();
+                trial[i].1 = c;
+                let l = evaluate(&trial)?;
+                progress(&format!(
+                    "sweep {} {} = {c}: loss {l:.4} (best {best:.4})",
+                    sweep + 1,
+                    p.key
+                ));
+                if l < best {
+                    best = l;
+                    values = trial;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let s = with(&base, &values)?;
+    let all = reproduce(&s, &[], jobs, None, &|_, _| {})?;
+    let (fit, held): (Vec<&RowResult>, Vec<&RowResult>) = all
+        .iter()
+        .partition(|r| FIT_TABLES.contains(&r.row.table.as_str()));
+    Ok(Calibration {
+        values,
+        loss: best,
+        fit: agreement(fit),
+        held_out: agreement(held),
+        evaluations,
+    })
+}
+
+fn agreement_comment(out: &mut String, name: &str, a: &Agreement) {
+    let m = |v: Option<f64>| v.map_or("—".into(), |x| format!("{x:.2}"));
+    let _ = writeln!(
+        out,
+        "# {name}: {} cells; median simulated/thesis E_p^x {} E_p^z {} E_f^x {} E_f^z {};\n#   {:.0} % within a factor of 2; Spearman position {}, force {}",
+        a.cells,
+        m(a.median_ratio[0]),
+        m(a.median_ratio[1]),
+        m(a.median_ratio[2]),
+        m(a.median_ratio[3]),
+        100.0 * a.within_factor_2,
+        m(a.spearman_position),
+        m(a.spearman_force)
+    );
+}
+
+/// The calibration file for `c` (module docs).
+pub fn calibration_toml(c: &Calibration) -> String {
+    let mut out = String::new();
+    out.push_str(
+        "# The simulated cell's parameters the thesis does not give (issue 7), overlaid on\n\
+         # every built-in scenario. Written by `bowlsand calibrate`: coordinate descent over\n\
+         # the candidates below on the mean squared log ratio simulated/thesis of the RMSE\n\
+         # cells of Tables 5.1, 5.4 and 5.6; every other table is held out.\n#\n",
+    );
+    let _ = writeln!(
+        out,
+        "# Result: fit-set loss {:.4} after {} evaluations.",
+        c.loss, c.evaluations
+    );
+    agreement_comment(&mut out, "fit set", &c.fit);
+    agreement_comment(&mut out, "held-out set", &c.held_out);
+    out.push_str("\n[cell]\n");
+    for (p, (key, v)) in PARAMETERS.iter().zip(&c.values) {
+        let name = key.trim_start_matches("cell.");
+        let _ = writeln!(
+            out,
+            "# plausible {}–{}: {}\n# candidates tried: {:?}\n{name} = {v:?}",
+            p.plausible.0, p.plausible.1, p.why, p.candidates
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn candidates_stay_in_their_plausible_ranges_and_the_keys_exist() {
+        // Property: the fit can only choose physically plausible values, and every
+        // fitted key is a scenario key that accepts its candidates.
+        for p in PARAMETERS {
+            for &c in p.candidates {
+                assert!(
+                    (p.plausible.0..=p.plausible.1).contains(&c),
+                    "{} {c}",
+                    p.key
+                );
+                let mut s = Scenario::default();
+                s.apply_overrides(&[format!("{}={c:?}", p.key)]).unwrap();
+            }
+        }
+    }
+
+    #[test]
+    fn the_loss_is_symmetric_in_log_ratio_and_refuses_missing_cells() {
+        // Property: twice and half the thesis cost the same; a missing cell is ∞.
+        let row = crate::reproduce::thesis_rows().remove(0);
+        let mk = |k: f64| RowResult {
+            simulated: row.rmse.map(|v| v.map(|x| x * k)),
+            row: row.clone(),
+            scenario: Scenario::default(),
+            stop: None,
+            failed: None,
+            shared_with: None,
+        };
+        let (a, b) = (loss(&[mk(2.0)]), loss(&[mk(0.5)]));
+        assert!((a - b).abs() < 1e-12 && (a - 2f64.ln().powi(2)).abs() < 1e-12);
+        let mut missing = mk(1.0);
+        missing.simulated[0] = None;
+        assert_eq!(loss(&[missing]), f64::INFINITY);
+    }
+
+    #[test]
+    fn the_file_written_is_the_file_read() {
+        // Property: the calibration file round-trips through the scenario reader.
+        let c = Calibration {
+            values: PARAMETERS
+                .iter()
+                .map(|p| (p.key, p.candidates[0]))
+                .collect(),
+            loss: 0.5,
+            fit: crate::reproduce::agreement(&[]),
+            held_out: crate::reproduce::agreement(&[]),
+            evaluations: 3,
+        };
+        let mut s = Scenario::uncalibrated();
+        s.overlay(&calibration_toml(&c)).unwrap();
+        assert_eq!(s.cell.torque_per_volt_scale, PARAMETERS[0].candidates[0]);
+        assert_eq!(s.cell.bowl_deviation_scale, PARAMETERS[5].candidates[0]);
+    }
+}
