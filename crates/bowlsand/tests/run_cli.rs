@@ -87,3 +87,41 @@ fn bad_scenarios_exit_2_naming_the_key() {
     assert!(stderr.contains("no built-in scenario `nope`"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn reproduce_prints_thesis_beside_simulated_and_checks_the_findings() {
+    // Protects the reproduction's contract on its smallest table (5.7: two trials):
+    // each cell reads `thesis | simulated`, finding 7 is decided (held or not held,
+    // with its numbers), the others say they were not run, and the report is written.
+    let dir = std::env::temp_dir().join(format!("bowlsand-repro-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (code, stdout, stderr) = bowlsand(&[
+        "reproduce",
+        "--tables",
+        "5.7",
+        "--jobs",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(code == 0 || code == 1, "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("Table 5.7") && stdout.contains("1.7 | "),
+        "{stdout}"
+    );
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("held: 7 ") || l.starts_with("not held: 7 ")),
+        "{stdout}"
+    );
+    assert!(
+        stdout.lines().any(|l| l.starts_with("not run: 1 ")),
+        "{stdout}"
+    );
+    assert!(dir.join("reproduction.md").is_file());
+    let (code, _, stderr) = bowlsand(&["reproduce", "--tables", "9.9"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("no Table 9.9"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
