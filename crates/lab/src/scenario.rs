@@ -217,6 +217,12 @@ impl CellParameters {
 /// The fitted cell parameters (issue 7), overlaid on every default scenario.
 pub static CELL_CALIBRATION_TOML: &str = include_str!("../../../data/cell_calibration.toml");
 
+/// The scenarios' physics step, s: 0.5 ms, twice `sim`'s general default. On the
+/// default (fitted) scenario halving it to 0.25 ms changes the force RMSEs by 0.3 %
+/// (3.89/4.11 → 3.88/4.10 N; 0.125 ms gives 3.89/4.11 N), well inside the 2 % the
+/// step must meet (issue 4), at half the cost (`tests/runs.rs` checks the bound).
+pub const DEFAULT_PHYSICS_STEP_S: f64 = 5e-4;
+
 /// A complete run description (module docs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
@@ -326,7 +332,7 @@ impl Scenario {
             },
             cell: CellParameters::PRESET,
             sim_seed: 1,
-            physics_step_s: sim::DEFAULT_STEP_S,
+            physics_step_s: DEFAULT_PHYSICS_STEP_S,
             fault: FaultKind::None,
             fault_at_s: 30.0,
             fault_spike_n: 300.0,

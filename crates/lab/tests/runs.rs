@@ -133,3 +133,32 @@ fn a_bad_scenario_is_refused_before_anything_runs() {
     let e = lab::run(&s, None, &mut |_| {}).unwrap_err().to_string();
     assert!(e.contains("flat"), "{e}");
 }
+
+#[test]
+fn halving_the_scenario_physics_step_changes_the_force_rmse_by_under_2_percent() {
+    // Protects the choice of the scenarios' 0.5 ms step (issue 4's criterion): the
+    // default run's force RMSEs at h and h/2 agree within 2 %.
+    let s = Scenario::default();
+    let mut half = s.clone();
+    half.physics_step_s = s.physics_step_s / 2.0;
+    let a = lab::run(&s, None, &mut |_| {})
+        .unwrap()
+        .metrics
+        .thesis_window
+        .unwrap();
+    let b = lab::run(&half, None, &mut |_| {})
+        .unwrap()
+        .metrics
+        .thesis_window
+        .unwrap();
+    for axis in [0, 2] {
+        let rel = (a.force_n[axis] - b.force_n[axis]).abs() / b.force_n[axis];
+        eprintln!(
+            "axis {axis}: {} vs {} N ({:.2} %)",
+            a.force_n[axis],
+            b.force_n[axis],
+            100.0 * rel
+        );
+        assert!(rel < 0.02, "axis {axis}: {rel}");
+    }
+}
