@@ -224,18 +224,27 @@ pub fn force_figure(record: &RunRecord, dir: &Path) -> Result<Vec<PathBuf>, LabE
     )
 }
 
-/// Fig. 5.3: the position errors E_p^x and E_p^z against time, with event markers.
+/// Fig. 5.3: the position errors against time, with event markers: E_p, the
+/// position controller's error `p_o − p` (Eq. 3.6c), and the deviation from the
+/// plan `S_p − p`.
 pub fn position_error_figure(record: &RunRecord, dir: &Path) -> Result<Vec<PathBuf>, LabError> {
     let log = &record.log;
     let t_end = log.last().map_or(1.0, |r| r.time_s.max(1.0));
     let panel = |axis: usize, name: &str| Panel {
-        title: format!("E_p^{name} = S_p − p"),
+        title: format!("E_p^{name} = p_o − p and S_p − p"),
         y_label: "position error (mm)",
-        series: vec![(
-            format!("E_p^{name}"),
-            MEASURED,
-            series(log, |r| r.position_error()[axis]),
-        )],
+        series: vec![
+            (
+                format!("E_p^{name}"),
+                MEASURED,
+                series(log, |r| (r.p_o - r.p)[axis]),
+            ),
+            (
+                format!("S_p − p ({name})"),
+                RGBColor(150, 150, 150),
+                series(log, |r| r.position_error()[axis]),
+            ),
+        ],
     };
     write_both(
         dir,
