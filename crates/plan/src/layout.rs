@@ -8,14 +8,40 @@
 //! the chuck stands on the table (top at z = 0) and the bowl's bottom on the chuck.
 //!
 //! The built-in default ([`Cell::default`]) was chosen by the placement search in
-//! `examples/placement_search.rs`: over bowl-axis x ∈ [420, 660] mm × chuck height
-//! ∈ [0, 260] mm (20 mm grid, 74 of 182 placements plan), refined on a 10 mm grid
-//! around the best, it maximises the least over Trajectory 2 (world, 30°, one stance
-//! FUF) of min(joint-limit margin in rad, σ_min): x = 450 mm, chuck 220 mm (inside
-//! bottom at z = 235 mm), score 0.166 — closest joint limit 0.191 rad (joint 3,
-//! elbow, at the centre turn), least σ_min 0.166 (certified ≥ 0.166 on every
-//! Cartesian sample). Reproduce with
-//! `cargo run --release -p plan --example placement_search 410 480 10 200 300 10`.
+//! `examples/placement_search.rs`, which requires every trajectory/angle combination
+//! the thesis ran on its one cell to plan — Trajectory 2 at 30° (most tables) and 45°
+//! (Table 5.2), Trajectory 1 at 30° (Table 5.3) — plus Trajectory 1 at 45° and the ball
+//! transfer unit on Trajectory 2 at 30° (world orientation, default timeline and
+//! limits, one stance FUF), and scores a placement by the least over them of
+//! min(joint-limit margin in rad, σ_min certified on every Cartesian sample).
+//!
+//! With the bowl axis in the arm's plane (y = 0) no placement plans them all: 0 of
+//! 231 over x ∈ [420, 520] mm × chuck height ∈ [100, 300] mm (10 mm grid). Trajectory
+//! 2 at 45° ends its pass with the wrist centre close to the shoulder and needs it at
+//! least 342 mm away (closer, joint 3 folds past its −2.007 rad limit), which takes a
+//! chuck ≥ 220–230 mm at x ≥ 470 mm (≥ 260–280 mm at x 450–460); Trajectory 1 at 30°
+//! starts on the rim's top, S_p 33 mm outward of the touching point, and needs the
+//! wrist centre within 635 mm (full stretch) of the shoulder there, which takes a
+//! chuck 40–50 mm lower than Trajectory 2 at 45° allows at every x; lower chucks
+//! further out, 45° meets the wrist singularity (the forearm along the tool axis,
+//! joint 5 → 0). Moving the axis sideways by y adds y² to the
+//! squared shoulder distance of both wrist positions, which lifts the near one
+//! (centre) much more than the far one (rim), and takes the pass out of joint 1's
+//! plane, so joint 5 stays off 0.
+//!
+//! Over x ∈ [425, 435] × y ∈ [200, 260] × chuck ∈ [120, 170] (5, 10, 10 mm; found
+//! from coarser grids over x ∈ [300, 470], y ∈ [0, 400], chuck ∈ [60, 300]) the best is
+//! x = 430 mm, y = 230 mm, chuck 140 mm (inside bottom at z = 155 mm), score 0.065;
+//! closest joint limit (rad) / certified σ_min per combination: Trajectory 2 at 30°
+//! 0.327 / 0.155, at 45° 0.153 / 0.082; Trajectory 1 at 30° 0.327 / 0.067, at 45°
+//! 0.153 / 0.065; BTU 0.269 / 0.128 (the closest joint is joint 3, the elbow, at the
+//! centre turn for the sander; Trajectory 1 at 30° has its least σ_min on the rim).
+//! The grid was kept at x ≥ 425 and `--y0` also required Trajectory 2 at 30° to plan
+//! with the axis moved to y = 0 (joint margin 0.056 rad there): the lab's built-in
+//! scenario takes x and the chuck height from here but still sets y = 0, and
+//! `bowlsand run` must keep planning until it reads [`DEFAULT_BOWL_Y_MM`]. Without that restriction the search prefers the bowl
+//! further round (x 340, y 350, chuck 80 mm: score 0.132). Reproduce with
+//! `cargo run --release -p plan --example placement_search 425 435 5 120 170 10 200 260 10 --y0`.
 
 use std::f64::consts::PI;
 
@@ -29,10 +55,13 @@ use crate::tool::{ContactShape, Tool};
 
 /// Default bowl-axis distance from the robot base along world x, mm (chosen by the
 /// placement search of the module docs).
-pub const DEFAULT_BOWL_X_MM: f64 = 450.0;
+pub const DEFAULT_BOWL_X_MM: f64 = 430.0;
+/// Default bowl-axis offset from the robot base along world y, mm (chosen by the
+/// placement search together with [`DEFAULT_BOWL_X_MM`]; why it is not 0: module docs).
+pub const DEFAULT_BOWL_Y_MM: f64 = 230.0;
 /// Default height of the chuck's top above the table top, mm (chuck + riser; chosen
 /// by the placement search together with [`DEFAULT_BOWL_X_MM`]).
-pub const DEFAULT_CHUCK_HEIGHT_MM: f64 = 220.0;
+pub const DEFAULT_CHUCK_HEIGHT_MM: f64 = 140.0;
 /// Wood between the chuck face and the bowl's inside bottom, mm (assumption).
 pub const DEFAULT_BOTTOM_THICKNESS_MM: f64 = 15.0;
 /// Height of the base of an inverted robot above the table, mm: 1350 mm puts the
@@ -98,7 +127,7 @@ impl Default for Cell {
         Cell {
             bowl: BowlDimensions::NOMINAL,
             bowl_x_mm: DEFAULT_BOWL_X_MM,
-            bowl_y_mm: 0.0,
+            bowl_y_mm: DEFAULT_BOWL_Y_MM,
             chuck_height_mm: DEFAULT_CHUCK_HEIGHT_MM,
             bottom_thickness_mm: DEFAULT_BOTTOM_THICKNESS_MM,
             tool: Tool::sander(),

@@ -50,7 +50,9 @@ pub struct Timeline {
     pub final_hold_s: f64,
     /// Height of the pre-approach pose above the first contact, mm (60).
     pub approach_height_mm: f64,
-    /// Radius of Trajectory 1's curved approach, mm (60).
+    /// Radius of Trajectory 1's curved approach, mm (60): an arc of this radius from
+    /// its circle's top down to the first contact, where it moves along the pressing
+    /// direction (length `R·(π/2 − θ)`).
     pub arc_radius_mm: f64,
     /// Lift, index and descent between radial passes, s each (1.5, 2, 1.5).
     pub index_lift_s: f64,

@@ -44,10 +44,12 @@ use crate::timing::{quintic, quintic_duration};
 /// Where Trajectory 1's first contact lies on the rim's top face: this fraction of the
 /// rim width out from the inside edge. A quarter rather than the middle because the
 /// tilted pad touches with its lowest rim point, so S_p sits ρ·cos θ (33 mm at 30°)
-/// further out than the touching point; touching mid-rim put the arc approach's upper
-/// part beyond the A465's reach on the default cell (wrist centre 635.05 mm from the
-/// shoulder against 635), and 0.4 of the width still passed within σ_min 0.04 of
-/// the elbow's stretch singularity.
+/// further out than the touching point, where the A465's elbow nears its stretch
+/// singularity: on the default cell touching mid-rim leaves Trajectory 1 at 30° a
+/// certified σ_min of 0.040 (0.061 evaluated) against the 0.04 threshold, a quarter
+/// 0.067 (0.082). Not nearer the edge, so that the contact stays on the true rim's top
+/// when the true rim lies a few mm off the nominal one (the thesis's tolerance on the
+/// diameter is 8 mm, 4 mm on the radius; a quarter of the 30 mm rim is 7.5 mm).
 const T1_RIM_TOP_FRACTION: f64 = 0.25;
 /// Knot spacing of the stop search along the path, mm.
 const STOP_GRID_MM: f64 = 1.0;
@@ -594,32 +596,88 @@ impl Builder<'_> {
         Ok(())
     }
 
-    /// Trajectory 1's circular approach (or, `reverse`, departure) in the meridian
-    /// plane at ψ = 0: centre `c − (r, 0, 0)`, from its top point down to `c`.
-    #[allow(clippy::too_many_arguments)]
+    /// Trajectory 1's curved approach along `arc` (or, `reverse`, its departure) at
+    /// ψ = 0 with the tool at `pitch`, the arc's angle following a quintic.
     fn arc(
         &mut self,
-        c: Vector3<f64>,
-        radius: f64,
+        arc: &ApproachArc,
         pitch: f64,
         n: usize,
         reverse: bool,
         last_event: Option<Event>,
     ) -> Result<(), PlanError> {
-        let centre = c - Vector3::new(radius, 0.0, 0.0);
         for k in 1..=n {
             let (sig, _, _) = quintic(k as f64 / n as f64);
-            let alpha = if reverse {
-                FRAC_PI_2 * sig
-            } else {
-                FRAC_PI_2 * (1.0 - sig)
-            };
-            let p = centre + Vector3::new(radius * alpha.cos(), 0.0, radius * alpha.sin());
+            let x = if reverse { 1.0 - sig } else { sig };
             let ev = if k == n { last_event } else { None };
-            let w = self.world(&p, 0.0);
+            let w = self.world(&arc.point(x), 0.0);
             self.push_cartesian(w, 0.0, pitch, None, None, ev)?;
         }
         Ok(())
+    }
+}
+
+/// Trajectory 1's long curved approach (reversed: its departure) in the meridian
+/// plane at ψ = 0 (r along x, z up, mm): an arc of the circle of radius `R` through the
+/// first-contact S_p `c` whose tangent there is the pressing direction
+/// `u = (sin λ, 0, −cos λ)`, λ being u's angle from the vertical (pitch `π/2 − λ`; the
+/// contact angle θ on the rim's flat top). Centre `m = c − R·(cos λ, 0, sin λ)`; points
+/// `m + R·(cos φ, 0, sin φ)`, φ from π/2 (the circle's top, `R·cos λ` in from `c` and
+/// `R·(1 − sin λ)` above it, moving horizontally outward) down to λ (at `c`, moving
+/// along u); length `R·(π/2 − λ)`.
+///
+/// Why this shape: the pad lands on the rim moving along its own normal, so it does
+/// not slide as it touches, and the whole arc lies on the inward side of the line
+/// through `c` along u. The first version was the same circle with λ = 0 whatever the
+/// tilt (a quarter circle from `c + (−R, 0, R)` ending straight down); it bulged
+/// outward and upward of `c`, the way the A465's wrist centre moves away from the
+/// shoulder, and on the former default cell (axis at x 450, y 0, chuck 220 mm) took
+/// the wrist centre 6 mm further out than at the contact itself: σ_min 0.0496 against
+/// the 0.04 threshold at 30°, and out of reach 20 mm further away. On this arc the
+/// component of `point − c` along any direction at angle φ_g ∈ [−π/2, λ] above the
+/// outward horizontal is `R·(cos(φ − φ_g) − cos(λ − φ_g)) ≤ 0` for φ ∈ [λ, π/2]:
+/// nothing on it is further out that way than `c`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ApproachArc {
+    /// Circle centre m, meridian frame, mm.
+    centre: Vector3<f64>,
+    /// R, mm.
+    radius: f64,
+    /// λ, rad, in [0, π/2).
+    landing: f64,
+}
+
+impl ApproachArc {
+    /// The arc ending at S_p `contact` (meridian frame, mm) moving along the pressing
+    /// direction of a tool at `pitch` (rad; `π/2 − θ` on the rim's top).
+    fn new(contact: Vector3<f64>, radius: f64, pitch: f64) -> ApproachArc {
+        // pitch ∈ [10°, 90°] for contact angles in [0°, 80°]; the clamp only keeps the
+        // arc from degenerating (λ → π/2 would leave no arc).
+        let landing = (FRAC_PI_2 - pitch).clamp(0.0, FRAC_PI_2 - 1e-3);
+        let (sl, cl) = landing.sin_cos();
+        ApproachArc {
+            centre: contact - Vector3::new(radius * cl, 0.0, radius * sl),
+            radius,
+            landing,
+        }
+    }
+
+    /// The point at fraction `x` ∈ [0, 1] of the arc's angle from its top (0) to the
+    /// contact (1), meridian frame, mm.
+    fn point(&self, x: f64) -> Vector3<f64> {
+        let phi = FRAC_PI_2 - (FRAC_PI_2 - self.landing) * x;
+        self.centre + Vector3::new(self.radius * phi.cos(), 0.0, self.radius * phi.sin())
+    }
+
+    /// The arc's top, where the approach starts (the pre-approach S_p), meridian
+    /// frame, mm.
+    fn top(&self) -> Vector3<f64> {
+        self.point(0.0)
+    }
+
+    /// Arc length `R·(π/2 − λ)`, mm.
+    fn length_mm(&self) -> f64 {
+        self.radius * (FRAC_PI_2 - self.landing)
     }
 }
 
@@ -739,12 +797,10 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     let pitch0 = pass.pitch(kind0, p0);
     let yaw0 = azimuth_of(0.0).unwrap_or(0.0);
     let first_sp = b_world(origin, &first.tcp, yaw0);
+    // Trajectory 1 comes down its arc (at ψ = 0: it has no spiral).
+    let arc = ApproachArc::new(first.tcp, tl.arc_radius_mm, pitch0);
     let pre_sp = if trajectory1 {
-        b_world(
-            origin,
-            &(first.tcp + Vector3::new(-tl.arc_radius_mm, 0.0, tl.arc_radius_mm)),
-            0.0,
-        )
+        b_world(origin, &arc.top(), 0.0)
     } else {
         first_sp + Vector3::new(0.0, 0.0, tl.approach_height_mm)
     };
@@ -787,7 +843,7 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     let i_contact = index(tl.contact_start_s, dt);
     let n_joint = index(joint_move_s, dt).max(1);
     let approach_len = if trajectory1 {
-        FRAC_PI_2 * tl.arc_radius_mm
+        arc.length_mm()
     } else {
         tl.approach_height_mm
     };
@@ -812,7 +868,7 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     b.joint_move(q_pre, n_joint, None, None);
     let n_approach = n_approach as usize;
     if trajectory1 {
-        b.arc(first.tcp, tl.arc_radius_mm, pitch0, n_approach, false, None)?;
+        b.arc(&arc, pitch0, n_approach, false, None)?;
     } else {
         b.line(first_sp, yaw0, pitch0, n_approach, None)?;
     }
@@ -976,7 +1032,7 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     let n_back = index(back_s, dt).max(1);
     let n_depart = i_ready as i64 - i_contact_end as i64 - n_back as i64;
     let depart_len = if trajectory1 {
-        FRAC_PI_2 * tl.arc_radius_mm
+        arc.length_mm()
     } else {
         tl.approach_height_mm
     };
@@ -988,14 +1044,7 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
         )));
     }
     if trajectory1 {
-        b.arc(
-            first.tcp,
-            tl.arc_radius_mm,
-            pitch0,
-            n_depart as usize,
-            true,
-            None,
-        )?;
+        b.arc(&arc, pitch0, n_depart as usize, true, None)?;
     } else {
         b.line(leave_to, leave_yaw, leave_pitch, n_depart as usize, None)?;
     }
@@ -1142,6 +1191,46 @@ mod tests {
         for w in lifts.windows(3) {
             let d2 = w[2] - 2.0 * w[1] + w[0];
             assert!(d2.abs() < 2e-3, "lift second difference {d2} mm");
+        }
+    }
+
+    /// Property (Trajectory 1's approach arc): it starts at its circle's top moving
+    /// horizontally outward, ends exactly at the contact moving along the pressing
+    /// direction u = (sin θ, 0, −cos θ), its length is the polygon length of dense
+    /// points, and no point of it lies further than the contact along any direction
+    /// between straight down (−90°) and θ above the outward horizontal (where the
+    /// wrist-to-shoulder distance grows on the default cell). Checked from points and
+    /// finite differences, not the formulas.
+    #[test]
+    fn trajectory_1_arc_lands_along_the_pressing_direction() {
+        let c = Vector3::new(225.0, 0.0, 167.0);
+        for deg in [0.0f64, 30.0, 45.0, 80.0] {
+            let theta = deg.to_radians();
+            let arc = ApproachArc::new(c, 60.0, FRAC_PI_2 - theta);
+            assert!((arc.point(1.0) - c).norm() < 1e-12, "{deg}°");
+            let e = 1e-6;
+            let end = (arc.point(1.0) - arc.point(1.0 - e)).normalize();
+            let u = Vector3::new(theta.sin(), 0.0, -theta.cos());
+            assert!(end.angle(&u) < 1e-5, "{deg}°: lands along {end}");
+            let start = (arc.point(e) - arc.point(0.0)).normalize();
+            assert!(
+                start.angle(&Vector3::x()) < 1e-5,
+                "{deg}°: starts along {start}"
+            );
+            let n = 20_000;
+            let pts: Vec<Vector3<f64>> = (0..=n).map(|k| arc.point(k as f64 / n as f64)).collect();
+            let poly: f64 = pts.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+            assert!((poly - arc.length_mm()).abs() < 1e-4, "{deg}°: {poly}");
+            assert!((arc.top() - pts[0]).norm() < 1e-12);
+            for k in 0..=36 {
+                let g = -FRAC_PI_2 + (theta + FRAC_PI_2) * k as f64 / 36.0;
+                let dir = Vector3::new(g.cos(), 0.0, g.sin());
+                let worst = pts
+                    .iter()
+                    .map(|p| (p - c).dot(&dir))
+                    .fold(f64::MIN, f64::max);
+                assert!(worst <= 1e-9, "{deg}°: {worst} mm out along {g} rad");
+            }
         }
     }
 

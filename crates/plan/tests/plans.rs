@@ -149,19 +149,91 @@ fn trajectory_1_plans_on_the_default_cell() {
     assert!(c.x.hypot(c.y) > profile.rim_radius(), "{c}");
 }
 
+/// Property (issues #5, #7): the thesis ran Trajectory 2 at 30° (most tables) and 45°
+/// (Table 5.2) and Trajectory 1 at 30° (Table 5.3) on one cell; all of them, and
+/// Trajectory 1 at 45°, plan on the default cell, and not just barely. The margins
+/// are recomputed here from the samples and the arm's own limits and Jacobian rather
+/// than read from the planner's report: every joint keeps ≥ 0.1 rad (twice the
+/// planner's 0.05) from its limit, and σ_min of the normalised Jacobian on every
+/// 5th Cartesian sample is ≥ 0.06 (1.5 × the planner's 0.04).
+#[test]
+fn the_thesis_trajectories_and_angles_all_plan_on_the_default_cell_with_margin() {
+    let cell = Cell::default();
+    let arm = cell.arm();
+    for (kind, deg) in [
+        (TrajectoryKind::Thesis2, 30.0f64),
+        (TrajectoryKind::Thesis2, 45.0),
+        (TrajectoryKind::Thesis1, 30.0),
+        (TrajectoryKind::Thesis1, 45.0),
+    ] {
+        let req = PlanRequest {
+            kind,
+            contact_angle_rad: deg.to_radians(),
+            ..PlanRequest::default()
+        };
+        let p = plan(&cell, &req).unwrap_or_else(|e| panic!("{kind:?} at {deg}°: {e}"));
+        let margin = p
+            .samples
+            .iter()
+            .flat_map(|s| {
+                arm.limits()
+                    .iter()
+                    .zip(s.joints_rad.iter())
+                    .map(|(l, q)| (q - l.min_rad).min(l.max_rad - q))
+            })
+            .fold(f64::INFINITY, f64::min);
+        let sigma = p
+            .samples
+            .iter()
+            .filter(|s| s.motion == plan::Motion::Cartesian)
+            .step_by(5)
+            .map(|s| {
+                arm::singularity_measure(
+                    &arm::jacobian(&arm, &s.joints_rad),
+                    arm.characteristic_length_mm(),
+                )
+                .min_singular_value
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            margin >= 0.1,
+            "{kind:?} at {deg}°: joint margin {margin} rad"
+        );
+        assert!(sigma >= 0.06, "{kind:?} at {deg}°: σ_min {sigma}");
+    }
+}
+
 /// Property: with the tool held at the angle to the local normal (u = Ry(−θ)·m), the
 /// tool's pitch sweeps 90° over the wall and joint 5 must pass near 0 on the upright
-/// arm: the plan is refused with the singularity named.
+/// arm: the plan is refused at the wrist, the check and the wrist joint named. With
+/// the bowl in the arm's plane (y = 0) σ_min drops below the threshold; with the
+/// default cell's axis off that plane (y = 230 mm) σ_min stays ≈ 0.16 but the wrist
+/// roll (joint 4) has to turn faster than the 0.62 rad/s limit to get round it.
 #[test]
-fn normal_mode_is_refused_at_the_wrist_singularity() {
+fn normal_mode_is_refused_at_the_wrist() {
     let req = PlanRequest {
         orientation: OrientationMode::Normal,
         ..PlanRequest::default()
     };
-    let e = plan(&Cell::default(), &req).unwrap_err();
-    let c = e.check().unwrap_or_else(|| panic!("{e}"));
-    assert_eq!(c.check, CheckKind::Singularity, "{e}");
-    assert!(e.to_string().contains("joint 5"), "{e}");
+    let on_axis = Cell {
+        bowl_y_mm: 0.0,
+        bowl_x_mm: 450.0,
+        chuck_height_mm: 220.0,
+        ..Cell::default()
+    };
+    for cell in [Cell::default(), on_axis] {
+        let e = plan(&cell, &req).unwrap_err();
+        let c = e.check().unwrap_or_else(|| panic!("{e}"));
+        assert!(
+            matches!(
+                c.check,
+                CheckKind::Singularity | CheckKind::JointSpeed | CheckKind::JointAcceleration
+            ),
+            "{e}"
+        );
+        let m = e.to_string();
+        assert!(m.contains("joint 4") || m.contains("joint 5"), "{m}");
+    }
 }
 
 /// Property: the spiral on the upright A465 is refused at the wrist, and the error says
