@@ -300,7 +300,7 @@ impl Scenario {
             true_bowl: TrueBowlKind::Generated,
             true_bowl_seed: 1,
             bowl_x_mm: plan::layout::DEFAULT_BOWL_X_MM,
-            bowl_y_mm: 0.0,
+            bowl_y_mm: plan::layout::DEFAULT_BOWL_Y_MM,
             chuck_height_mm: plan::layout::DEFAULT_CHUCK_HEIGHT_MM,
             bottom_thickness_mm: plan::layout::DEFAULT_BOTTOM_THICKNESS_MM,
             tool: ToolKind::Sander,
