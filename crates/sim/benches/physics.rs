@@ -90,7 +90,7 @@ fn physics(c: &mut Criterion) {
         angular_velocity: Vector3::zeros(),
         time: 0.5,
     };
-    c.bench_function("part: sander contact (75 pad points)", |b| {
+    c.bench_function("part: sander contact (64 pad cells)", |b| {
         b.iter(|| *sander.evaluate(&bowl, black_box(&state)))
     });
     let mut removal = cell.removal().unwrap().clone();
