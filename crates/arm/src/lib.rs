@@ -19,6 +19,7 @@
 
 #![warn(missing_docs)]
 
+pub mod alloc_count;
 pub mod dynamics;
 pub mod ik;
 pub mod kinematics;

@@ -1,8 +1,7 @@
 //! The dynamics allocate nothing per call (issue 3): a counting global allocator
 //! watches this thread while every real-time entry point runs.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use arm::alloc_count::{CountingAllocator, allocations_on_this_thread};
 
 use arm::dynamics::{
     ArmDynamics, Effects, ForceEstimator, Wrench, coriolis_matrix, forward_dynamics,
@@ -11,33 +10,8 @@ use arm::dynamics::{
 use arm::model::JointVector;
 use nalgebra::Vector3;
 
-struct Counting;
-
-thread_local! {
-    // Per thread, so the test harness's own threads do not count.
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn realtime_dynamics_do_not_allocate() {
@@ -50,7 +24,7 @@ fn realtime_dynamics_do_not_allocate() {
     let w = Wrench::force(Vector3::new(5.0, 0.0, -8.66));
     let mut est = ForceEstimator::thesis(0.002).unwrap();
     let _ = est.update(&d, &q, &v);
-    let before = allocations();
+    let before = allocations_on_this_thread();
     let mut sink = 0.0;
     for k in 0..100 {
         let qk = q * (1.0 + k as f64 * 1e-3);
@@ -63,7 +37,7 @@ fn realtime_dynamics_do_not_allocate() {
         sink += regressor(&d, &qk, &v, &a, Effects::ALL).unwrap()[(5, 70)];
         sink += est.update(&d, &qk, &v).unwrap().on_tool.force_n.x;
     }
-    let after = allocations();
+    let after = allocations_on_this_thread();
     assert!(sink.is_finite());
     assert_eq!(after - before, 0, "allocations in the real-time path");
 }

@@ -1,28 +1,14 @@
 //! The per-call kinematics allocate nothing: a counting global allocator proves it.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use arm::alloc_count::{CountingAllocator, allocations_on_this_thread};
 
 use arm::kinematics::singularity_measure;
 use arm::motor::{joints_from_pulses, motor_pulses};
 use arm::numeric_ik::{NumericIkOptions, solve_numeric};
 use arm::{AnalyticIk, JointVector, SerialArm, Stance, forward_kinematics, jacobian};
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn kinematics_calls_do_not_allocate() {
@@ -33,7 +19,7 @@ fn kinematics_calls_do_not_allocate() {
     let pose = forward_kinematics(&arm, &q);
     let ready_pose = forward_kinematics(&arm, arm.ready_position());
     let options = NumericIkOptions::default();
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations_on_this_thread();
     for _ in 0..100 {
         std::hint::black_box(forward_kinematics(&arm, &q));
         let j = std::hint::black_box(jacobian(&arm, &q));
@@ -51,5 +37,5 @@ fn kinematics_calls_do_not_allocate() {
         std::hint::black_box(joints_from_pulses(&arm, &p));
         std::hint::black_box(solve_numeric(&arm, &pose, &(q * 0.95), &options).unwrap());
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0);
+    assert_eq!(allocations_on_this_thread() - before, 0);
 }

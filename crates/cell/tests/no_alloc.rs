@@ -1,8 +1,7 @@
 //! The per-step functions allocate nothing: surface queries, sander and BTU contact,
 //! removal deposits and sensor samples, checked with a counting global allocator.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use arm::alloc_count::{CountingAllocator, allocations_on_this_thread};
 
 use arm::Pose;
 use cell::btu::{BtuContact, BtuModel};
@@ -12,22 +11,8 @@ use cell::sensor::{CalibrationChain, Jr3Sensor, Jr3Spec, SensorInput, ToolInerti
 use cell::{BowlDimensions, BowlSurface, TrueBowl, TrueBowlVariation};
 use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 /// Property: no heap allocation in any per-step function.
 #[test]
@@ -58,7 +43,7 @@ fn per_step_functions_do_not_allocate() {
         Translation3::from(t.transform_point(&s.closest).coords + dir * 1.0),
         q,
     );
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations_on_this_thread();
     let mut acc = 0.0;
     for i in 0..200 {
         let tool = ToolState::at_rest(pose, i as f64 * 1e-4);
@@ -71,7 +56,7 @@ fn per_step_functions_do_not_allocate() {
         let raw = sensor.sample(&SensorInput::static_pose(q));
         acc += sensor.chain().raw_to_newtons(&raw).force.z;
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations_on_this_thread();
     assert!(acc.is_finite());
     assert!(sander.wrench().contact_fraction > 0.0);
     assert_eq!(

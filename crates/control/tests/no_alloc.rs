@@ -1,9 +1,7 @@
 //! The controller allocates nothing per tick: a counting global allocator watches
 //! this thread through a running pass, a fault, the safe stop and the ticks after it.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicU64, Ordering};
+use arm::alloc_count::{CountingAllocator, allocations_on_this_thread};
 
 use arm::model::Frame;
 use arm::{JointVector, SerialArm, forward_kinematics};
@@ -12,37 +10,8 @@ use control::{Controller, ControllerSettings, Reference};
 use hw::{Clock, Wrench};
 use nalgebra::Vector3;
 
-struct Counting;
-
-static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
-
-thread_local! {
-    // Only the measured thread counts: the test harness allocates on its own.
-    static WATCHING: Cell<bool> = const { Cell::new(false) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if WATCHING.with(|w| w.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if WATCHING.with(|w| w.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn ticks_allocate_nothing() {
@@ -62,8 +31,7 @@ fn ticks_allocate_nothing() {
         });
         let mut ticks_ok = 0u32;
         let mut ticks_stopped = 0u32;
-        ALLOCATIONS.store(0, Ordering::Relaxed);
-        WATCHING.with(|w| w.set(true));
+        let before = allocations_on_this_thread();
         for k in 0..3000u32 {
             let t = k as f64 * 0.002;
             rig.wait_until(t);
@@ -79,8 +47,7 @@ fn ticks_allocate_nothing() {
                 Err(_) => ticks_stopped += 1,
             }
         }
-        WATCHING.with(|w| w.set(false));
-        let count = ALLOCATIONS.load(Ordering::Relaxed);
+        let count = allocations_on_this_thread() - before;
         assert_eq!(count, 0, "{law:?}: {count} allocations in 3000 ticks");
         assert!(
             ticks_ok > 1000 && ticks_stopped > 100,

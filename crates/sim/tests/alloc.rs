@@ -2,27 +2,13 @@
 //! allocate nothing once the cell is built (counting global allocator).
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use arm::alloc_count::{CountingAllocator, allocations_on_this_thread};
 
 use common::*;
 use hw::{ArmCommand, Clock, ForceSensor, Robot};
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn sanding_steps_and_hw_calls_allocate_nothing() {
@@ -34,7 +20,7 @@ fn sanding_steps_and_hw_calls_allocate_nothing() {
     let mut cell = cell_at(config, start);
     cell.send(&ArmCommand::Position(press)).unwrap();
     cell.wait_until(0.1);
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations_on_this_thread();
     for k in 1..=250 {
         let t = 0.1 + k as f64 * 2e-3;
         let r = cell.read_encoders().unwrap();
@@ -43,7 +29,7 @@ fn sanding_steps_and_hw_calls_allocate_nothing() {
         cell.send(&ArmCommand::Position(press)).unwrap();
         cell.wait_until(t);
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations_on_this_thread();
     assert!(cell.events().contact_steps > 0);
     assert_eq!(
         after - before,
