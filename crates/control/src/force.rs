@@ -155,6 +155,29 @@ pub struct SensorMount {
 }
 
 impl SensorMount {
+    /// +1 when the reading is the load on the sensor, −1 when it is the load on the
+    /// tool.
+    fn sign(&self) -> f64 {
+        match self.reading {
+            SensorReading::LoadOnSensor => 1.0,
+            SensorReading::LoadOnTool => -1.0,
+        }
+    }
+
+    /// What this sensor reads (its sign convention, before the tare) when the tool's
+    /// weight alone loads it, the sensor at orientation `r_ws` in the world: force
+    /// `± R_wsᵀ m g` (N) and moment `± c × R_wsᵀ m g` (N·mm), sensor frame. A reading
+    /// taken at rest minus this is the sensor's own offset.
+    pub fn weight_reading(
+        &self,
+        gravity: &ToolGravity,
+        r_ws: &Matrix3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let weight_s = r_ws.transpose() * Vector3::new(0.0, 0.0, -gravity.mass_kg * GRAVITY_M_S2);
+        let s = self.sign();
+        (weight_s * s, gravity.com_mm.cross(&weight_s) * s)
+    }
+
     pub(crate) fn validate(&self) -> Result<(), GainError> {
         let names = [
             "tare Fx", "tare Fy", "tare Fz", "tare Mx", "tare My", "tare Mz",
@@ -200,15 +223,12 @@ pub fn contact_force(
     gravity: &ToolGravity,
 ) -> ContactForce {
     let r_ws = tool_rotation * mount.sensor_in_tool.matrix();
-    let sign = match mount.reading {
-        SensorReading::LoadOnSensor => 1.0,
-        SensorReading::LoadOnTool => -1.0,
-    };
-    // The tool weight's load on the sensor, in sensor axes.
-    let weight_s = r_ws.transpose() * Vector3::new(0.0, 0.0, -gravity.mass_kg * GRAVITY_M_S2);
-    let load_s = (force_sensor_n - mount.tare_force_n) * sign - weight_s;
-    let moment_s =
-        (moment_sensor_nmm - mount.tare_moment_nmm) * sign - gravity.com_mm.cross(&weight_s);
+    let sign = mount.sign();
+    // The contact's load on the sensor, in sensor axes: the reading without tare and
+    // tool weight, turned to the load-on-sensor convention.
+    let (weight_f, weight_m) = mount.weight_reading(gravity, &r_ws);
+    let load_s = (force_sensor_n - mount.tare_force_n - weight_f) * sign;
+    let moment_s = (moment_sensor_nmm - mount.tare_moment_nmm - weight_m) * sign;
     ContactForce {
         force_world_n: -(r_ws * load_s),
         moment_sensor_nmm: moment_s,

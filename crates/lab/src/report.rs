@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 
 use crate::metrics::{Metrics, Rmse, THESIS_WINDOW_S};
 use crate::runner::RunRecord;
-use crate::scenario::{LawKind, Scenario, SetpointMode};
+use crate::scenario::{LawKind, Scenario};
 
 /// The force law's columns: header and values, as the thesis prints them.
 fn law_columns(s: &Scenario) -> (Vec<&'static str>, Vec<String>) {
@@ -37,17 +37,6 @@ fn law_columns(s: &Scenario) -> (Vec<&'static str>, Vec<String>) {
     }
 }
 
-/// The setpoint columns S_f^x S_f^y S_f^z, N.
-fn setpoints(s: &Scenario) -> [f64; 3] {
-    match s.setpoint {
-        SetpointMode::World => s.sf_n,
-        SetpointMode::Normal => {
-            let (sn, cs) = s.angle_deg.to_radians().sin_cos();
-            [s.normal_force_n * sn, 0.0, -s.normal_force_n * cs]
-        }
-    }
-}
-
 /// Header and value cells of the thesis-layout row for one RMSE window.
 fn row_cells(s: &Scenario, rmse: Option<&Rmse>) -> (Vec<String>, Vec<String>) {
     let (law_h, law_v) = law_columns(s);
@@ -69,7 +58,7 @@ fn row_cells(s: &Scenario, rmse: Option<&Rmse>) -> (Vec<String>, Vec<String>) {
         .iter()
         .map(|h| h.to_string()),
     );
-    let sf = setpoints(s);
+    let sf = crate::setup::setpoint_of(s).world();
     let mut values = vec![
         format!("{:+}", sf[0]),
         format!("{}", sf[1]),

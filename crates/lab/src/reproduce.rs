@@ -264,8 +264,9 @@ pub fn reproduce(
     // One run per distinct scenario.
     let mut unique: Vec<usize> = Vec::new();
     let mut run_of: Vec<usize> = Vec::with_capacity(rows.len());
-    for (i, s) in scenarios.iter().enumerate() {
-        match unique.iter().position(|&u| key(&scenarios[u]) == key(s)) {
+    let keys: Vec<String> = scenarios.iter().map(key).collect();
+    for (i, k) in keys.iter().enumerate() {
+        match unique.iter().position(|&u| keys[u] == *k) {
             Some(p) => run_of.push(p),
             None => {
                 run_of.push(unique.len());

@@ -95,16 +95,11 @@ pub fn run_setup(
         Compensation::None => None,
         Compensation::Tare => Some((reading.force, reading.moment)),
         Compensation::Model => {
-            // The reading the tool's weight alone gives (LoadOnTool: the sensor holds
-            // the tool up), removed so only the sensor's own offset is stored.
-            let r_ws = rig.sensor_rotation();
-            let g = &settings.tool_gravity;
-            let weight_s = r_ws.transpose()
-                * Vector3::new(0.0, 0.0, -g.mass_kg * control::force::GRAVITY_M_S2);
-            Some((
-                reading.force + weight_s,
-                reading.moment + g.com_mm.cross(&weight_s),
-            ))
+            // Only the sensor's own offset is stored: the reading less the tool weight's.
+            let (f, m) = settings
+                .sensor
+                .weight_reading(&settings.tool_gravity, &rig.sensor_rotation());
+            Some((reading.force - f, reading.moment - m))
         }
     };
     if let Some((f, m)) = tare {

@@ -78,6 +78,18 @@ pub fn request_of(s: &Scenario) -> PlanRequest {
     }
 }
 
+/// The force setpoint of a scenario: typed per axis, or Eq. 3.5 from `F_N` and the
+/// trajectory's contact angle.
+pub fn setpoint_of(s: &Scenario) -> ForceSetpoint {
+    match s.setpoint {
+        SetpointMode::World => ForceSetpoint::World(Vector3::from(s.sf_n)),
+        SetpointMode::Normal => ForceSetpoint::Normal {
+            normal_force_n: s.normal_force_n,
+            contact_angle_rad: s.angle_deg.to_radians(),
+        },
+    }
+}
+
 /// The controller's settings of a scenario (no tare yet).
 pub fn settings_of(s: &Scenario, tool: &ToolConfig) -> ControllerSettings {
     let c = &s.controller;
@@ -100,13 +112,7 @@ pub fn settings_of(s: &Scenario, tool: &ToolConfig) -> ControllerSettings {
     settings.force_law = [law(c.kp_f_x), law(c.kp_f_z), law(c.kp_f_z)];
     settings.k_t = [c.k_t; 3];
     settings.joint_pd = JointPdGains::uniform(c.kp_p, c.kd_p);
-    settings.setpoint = match s.setpoint {
-        SetpointMode::World => ForceSetpoint::World(Vector3::from(s.sf_n)),
-        SetpointMode::Normal => ForceSetpoint::Normal {
-            normal_force_n: s.normal_force_n,
-            contact_angle_rad: s.angle_deg.to_radians(),
-        },
-    };
+    settings.setpoint = setpoint_of(s);
     settings.activation = match c.activation {
         Activation::FromStart => ForceLoopActivation::FromStart,
         Activation::OnContact => ForceLoopActivation::OnContact,
