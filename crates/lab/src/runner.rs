@@ -52,8 +52,6 @@ pub struct RunRecord {
     pub wall_s: f64,
     /// The removal map, for the sanding-map image.
     pub removal: Option<cell::removal::RemovalMap>,
-    /// The bowl axis and inside-bottom centre in the world, mm.
-    pub bowl_origin_mm: Vector3<f64>,
 }
 
 impl RunRecord {
@@ -82,11 +80,11 @@ pub fn run_setup(
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunRecord, LabError> {
     let RunSetup {
-        cell,
         plan,
         sim,
         arm,
         mut settings,
+        ..
     } = setup;
     let mut rig = SimCell::new(&sim)?;
     // Zero the sensor at ready (runner step 2).
@@ -197,7 +195,6 @@ pub fn run_setup(
         sim_time_s: sim_cell.now_s(),
         wall_s,
         removal,
-        bowl_origin_mm: cell.bowl_origin_mm(),
     };
     match io_error {
         Some(e) => Err(e),
