@@ -4,7 +4,7 @@
 //! Install it in a test binary and read the count of the thread under test around
 //! the calls:
 //!
-//! ```ignore
+//! ```text
 //! #[global_allocator]
 //! static GLOBAL: arm::alloc_count::CountingAllocator = arm::alloc_count::CountingAllocator;
 //! let before = arm::alloc_count::allocations_on_this_thread();
