@@ -312,7 +312,7 @@ mod tests {
             stop: None,
             failed: None,
             shared_with: None,
-            peak_force_n: None,
+            overrange: None,
         };
         let (a, b) = (loss(&[mk(2.0)]), loss(&[mk(0.5)]));
         assert!((a - b).abs() < 1e-12 && (a - 2f64.ln().powi(2)).abs() < 1e-12);

@@ -265,7 +265,7 @@ mod tests {
                 stop: None,
                 failed: None,
                 shared_with: None,
-                peak_force_n: None,
+                overrange: None,
             })
             .collect()
     }

@@ -15,6 +15,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::error::LabError;
+use crate::log::LogRow;
 use crate::metrics::Rmse;
 use crate::runner::{RunRecord, run};
 use crate::scenario::{Activation, LawKind, Scenario, ToolKind};
@@ -231,9 +232,39 @@ pub struct RowResult {
     pub failed: Option<String>,
     /// Whether this result is shared with an identical earlier row.
     pub shared_with: Option<String>,
-    /// Largest |f| the controller read over the whole run, N (`None` if it did not run).
-    pub peak_force_n: Option<f64>,
+    /// Whether, when and how far the run read beyond the JR3's force range (`None`
+    /// if it stayed within it or did not run).
+    pub overrange: Option<Overrange>,
 }
+
+/// A run whose force reading left the JR3's range (±100 N on x and y): the sign of a
+/// simulated loop gone unstable, since the thesis's rows all ran within it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Overrange {
+    /// Largest |f| the controller read, N.
+    pub peak_n: f64,
+    /// First time |f| reached the range, s.
+    pub first_s: f64,
+    /// Whether the pad touched the bowl then (true contact force above 2 N): an
+    /// instability that begins in free air fed back the tool's own inertia.
+    pub touching: bool,
+}
+
+impl Overrange {
+    /// The run's overrange, read from its log (`None` if |f| stayed below `range_n`).
+    pub fn of(log: &[LogRow], peak_n: f64, range_n: f64) -> Option<Self> {
+        let first = log.iter().find(|r| r.f.norm() >= range_n)?;
+        Some(Self {
+            peak_n,
+            first_s: first.time_s,
+            touching: first.true_f.norm() > TOUCH_N,
+        })
+    }
+}
+
+/// True contact force above which the pad counts as touching the bowl, N (the
+/// controller's default contact threshold).
+const TOUCH_N: f64 = 2.0;
 
 fn cells(r: &Option<Rmse>) -> [Option<f64>; 4] {
     match r {
@@ -245,6 +276,11 @@ fn cells(r: &Option<Rmse>) -> [Option<f64>; 4] {
         ],
         None => [None; 4],
     }
+}
+
+/// The JR3's force range on x and y, N: what the thesis's rows stayed within.
+pub fn jr3_range_n() -> f64 {
+    cell::sensor::Jr3Spec::default().force_range.x
 }
 
 /// The scenario's identity for sharing runs: everything but its name and text.
@@ -322,12 +358,12 @@ pub fn reproduce(
     for (i, row) in rows.into_iter().enumerate() {
         let k = run_of[i];
         let first = unique[k];
-        let (simulated, stop, failed, peak) = match &records[k] {
+        let (simulated, stop, failed, overrange) = match &records[k] {
             Ok(r) => (
                 cells(&r.metrics.thesis_window),
                 r.stop.map(|s| s.reason.to_string()),
                 None,
-                Some(r.metrics.peak_force.0),
+                Overrange::of(&r.log, r.metrics.peak_force.0, jr3_range_n()),
             ),
             Err(e) => ([None; 4], None, Some(e.to_string()), None),
         };
@@ -335,7 +371,7 @@ pub fn reproduce(
             simulated,
             stop,
             failed,
-            peak_force_n: peak,
+            overrange,
             shared_with: (first != i).then(|| out_label(&out, first)),
             scenario: scenarios[i].clone(),
             row,

@@ -58,10 +58,17 @@ fn reason(r: &RowResult, all: &[RowResult], metric: usize) -> String {
     // The thesis's rows all ran without the sensor leaving its range; a simulated one
     // that read beyond the JR3's ±100 N (x, y) went unstable (the thesis rows run on
     // past an overrange so that their numbers exist at all).
-    let range = cell::sensor::Jr3Spec::default().force_range.x;
-    if let Some(peak) = r.peak_force_n.filter(|&p| p >= range) {
+    if let Some(o) = r.overrange {
+        let when = if o.touching {
+            "in contact"
+        } else {
+            "before the pad touched the bowl: the force law fed the tool's own inertia back"
+        };
         return format!(
-            "the simulated loop went unstable: |f| reached {peak:.0} N, beyond the JR3's ±{range:.0} N"
+            "the simulated loop went unstable: |f| reached {:.0} N, beyond the JR3's ±{:.0} N, first at {:.1} s, {when}",
+            o.peak_n,
+            crate::reproduce::jr3_range_n(),
+            o.first_s
         );
     }
     let twins: Vec<String> = all
@@ -244,9 +251,10 @@ pub fn markdown(results: &[RowResult], findings: &[Finding], figure: Option<&str
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reproduce::Overrange;
     use crate::scenario::Scenario;
 
-    fn result(peak: Option<f64>) -> RowResult {
+    fn result(overrange: Option<Overrange>) -> RowResult {
         let row = crate::reproduce::thesis_rows().remove(0);
         RowResult {
             simulated: row.rmse.map(|v| v.map(|x| 5.0 * x)),
@@ -255,7 +263,7 @@ mod tests {
             stop: None,
             failed: None,
             shared_with: None,
-            peak_force_n: peak,
+            overrange,
         }
     }
 
@@ -263,9 +271,18 @@ mod tests {
     fn a_run_beyond_the_sensor_range_is_named_unstable() {
         // Property: the reason for a cell off by more than 2× names the instability
         // when the run read beyond the JR3's range, and only then.
-        let wild = result(Some(181.0));
-        assert!(reason(&wild, &[], 0).contains("went unstable: |f| reached 181 N"));
-        let calm = result(Some(40.0));
+        let wild = result(Some(Overrange {
+            peak_n: 181.0,
+            first_s: 19.42,
+            touching: false,
+        }));
+        let text = reason(&wild, &[], 0);
+        assert!(text.contains("went unstable: |f| reached 181 N"), "{text}");
+        assert!(
+            text.contains("first at 19.4 s, before the pad touched"),
+            "{text}"
+        );
+        let calm = result(None);
         assert!(!reason(&calm, &[], 0).contains("unstable"));
     }
 }
