@@ -54,7 +54,7 @@ use crate::error::{CellError, finite, in_range, non_negative};
 use crate::profile::{BowlDimensions, BowlProfile, ProfileFoot};
 use crate::rng::SplitMix64;
 use crate::wood::{WoodGrain, WoodProperties};
-use arm::math::sin_cos;
+use crate::trig::sin_cos;
 
 /// Number of plane waves in the waviness texture.
 pub const WAVE_COUNT: usize = 4;
