@@ -115,14 +115,20 @@ pub fn revolution_hessian(
     match s.segment {
         ProfileSegment::Flat if a - r > reach => Some(Matrix3::zeros()),
         ProfileSegment::Wall => {
-            let rc = s.closest.x.hypot(s.closest.y);
-            if rc <= reach || (r - a).hypot(z) <= reach || (rim - r).hypot(h - z) <= reach {
+            // Squared distances, not `hypot`: this runs per refined pad cell per step,
+            // and libm's overflow-safe hypot costs more than the rest of the Hessian.
+            let r2 = reach * reach;
+            let rc2 = s.closest.x * s.closest.x + s.closest.y * s.closest.y;
+            let (da, dr) = ((r - a, z), (rim - r, h - z));
+            if rc2 <= r2 || da.0 * da.0 + da.1 * da.1 <= r2 || dr.0 * dr.0 + dr.1 * dr.1 <= r2 {
                 return None;
             }
-            let t_h = Vector3::new(-s.closest.y / rc, s.closest.x / rc, 0.0);
+            let rc = rc2.sqrt();
+            let irc = 1.0 / rc;
+            let t_h = Vector3::new(-s.closest.y * irc, s.closest.x * irc, 0.0);
             let t_m = s.normal.cross(&t_h);
-            let n_r = (s.normal.x * s.closest.x + s.normal.y * s.closest.y) / rc;
-            let (k_m, k_h) = (profile.wall_curvature(r, z), -n_r / rc);
+            let n_r = (s.normal.x * s.closest.x + s.normal.y * s.closest.y) * irc;
+            let (k_m, k_h) = (profile.wall_curvature(r, z), -n_r * irc);
             Some(-(t_m * t_m.transpose() * k_m + t_h * t_h.transpose() * k_h))
         }
         _ => None,

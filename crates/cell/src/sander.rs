@@ -428,17 +428,15 @@ impl SanderContact {
         let far = bowl.query_within(&centre, reach).is_none();
         let mut area_in_contact = 0.0;
         let profile = bowl.profile();
-        let frame = CellFrame {
-            rm: *rm,
+        let frame = CellFrame::new(
+            rm,
             centre,
-            v_c,
-            w_b,
-            ecc,
-            v_orbit,
-            spin_rate,
-            spin: (cs, ss),
-            curvature_bound: profile.curvature_bound(),
-        };
+            (v_c, w_b),
+            (ecc, v_orbit),
+            (spin_rate, (cs, ss)),
+            profile.curvature_bound(),
+            pad,
+        );
         for (k, cell) in self.samples.iter().enumerate() {
             let state = &mut self.points[k];
             *state = PadPointState::IDLE;
@@ -468,19 +466,22 @@ impl SanderContact {
                     continue;
                 }
             };
+            // The cell's radial axis after the pad's spin, pad frame (shared by its
+            // sub-cells).
+            let radial = frame.spun(cell.radial);
             let Some(mut c) = cell_response(
                 bowl,
-                pad,
                 &frame,
                 &point,
-                s,
-                cell.radial,
+                &s,
+                radial,
                 (cell.dr, cell.dt),
                 sag,
                 a,
             ) else {
                 continue;
             };
+            let mut surface = s;
             // Cells the contact front crosses are split in 2×2 sub-cells (one level), so
             // fronts and edges (the rim's corner) are resolved where they are.
             if c.fraction < 1.0 && pad.refine_fronts {
@@ -516,20 +517,21 @@ impl SanderContact {
                             bowl.query_within(&(frame.centre + sub_point.arm), sub_reach + sub_sag)
                         }
                     };
-                    if let Some(sub) = sample.and_then(|ss| {
-                        cell_response(
-                            bowl,
-                            pad,
-                            &frame,
-                            &sub_point,
-                            ss,
-                            cell.radial,
-                            (0.5 * cell.dr, 0.5 * cell.dt),
-                            sub_sag,
-                            0.25 * a,
-                        )
-                    }) {
-                        sum.accumulate(&sub);
+                    let Some(ss) = sample else {
+                        continue;
+                    };
+                    if let Some(sub) = cell_response(
+                        bowl,
+                        &frame,
+                        &sub_point,
+                        &ss,
+                        radial,
+                        (0.5 * cell.dr, 0.5 * cell.dt),
+                        sub_sag,
+                        0.25 * a,
+                    ) && sum.accumulate(&sub)
+                    {
+                        surface = ss;
                     }
                 }
                 if sum.fraction <= 0.0 {
@@ -544,13 +546,13 @@ impl SanderContact {
             area_in_contact += c.fraction * a;
             max_pen = max_pen.max(c.penetration);
             *state = PadPointState {
-                surface_point: c.surface.closest,
+                surface_point: surface.closest,
                 pressure: c.pressure,
                 slide_speed: c.slide_speed,
                 preston: c.preston,
-                segment: c.surface.segment,
-                profile_r: c.surface.profile_r,
-                profile_z: c.surface.profile_z,
+                segment: surface.segment,
+                profile_r: surface.profile_r,
+                profile_z: surface.profile_z,
             };
         }
         self.wrench = ContactWrench {
@@ -566,39 +568,100 @@ impl SanderContact {
     }
 }
 
-/// The tool's motion in the bowl frame, shared by all cells of one evaluation.
+/// The tool's motion in the bowl frame, shared by all cells of one evaluation, with
+/// what every cell would otherwise recompute from it folded in once per evaluation.
 struct CellFrame {
-    rm: nalgebra::Matrix3<f64>,
+    /// The pad frame's x and y axes in the bowl frame (the columns of its rotation).
+    axis_x: Vector3<f64>,
+    axis_y: Vector3<f64>,
     centre: Point3<f64>,
-    v_c: Vector3<f64>,
+    /// Velocity every pad point shares: the centre's plus the orbit's, bowl frame, mm/s.
+    v_base: Vector3<f64>,
     w_b: Vector3<f64>,
+    /// The orbit's offset of the pad from the spindle axis, bowl frame, mm.
     ecc: Vector3<f64>,
-    v_orbit: Vector3<f64>,
     spin_rate: f64,
     spin: (f64, f64),
     /// [`crate::BowlProfile::curvature_bound`] of the bowl, 1/mm.
     curvature_bound: f64,
+    /// `k_foam`, N/mm³, and `1/k_foam`.
+    foam: (f64, f64),
+    backing_modulus: f64,
+    foam_thickness: f64,
+    damping_time: f64,
+    viscous_friction: f64,
+    /// `v_ε²`, mm²/s².
+    stiction_sq: f64,
 }
 
 /// A pad point of one evaluation, bowl frame.
 struct CellPoint {
     /// From the pad centre (spindle axis) to the point, including the orbit, mm.
     arm: Vector3<f64>,
-    /// The point's velocity relative to the housing (orbit and spin), pad frame, mm/s.
-    v_local: Vector3<f64>,
+    /// The point's offset from the orbiting pad centre after the spin, pad frame, mm.
+    spun: (f64, f64),
 }
 
 impl CellFrame {
+    /// The frame of one evaluation: the pad's rotation `rm` and centre in the bowl frame,
+    /// its linear and angular velocity `(v_c, w_b)`, the orbit's offset and velocity in
+    /// the pad frame `(ecc, v_orbit)`, the spin rate and its `(cos, sin)`, the bowl's
+    /// curvature bound, and the pad.
+    fn new(
+        rm: &nalgebra::Matrix3<f64>,
+        centre: Point3<f64>,
+        (v_c, w_b): (Vector3<f64>, Vector3<f64>),
+        (ecc, v_orbit): (Vector3<f64>, Vector3<f64>),
+        (spin_rate, spin): (f64, (f64, f64)),
+        curvature_bound: f64,
+        pad: &PadModel,
+    ) -> Self {
+        Self {
+            axis_x: rm.column(0).into_owned(),
+            axis_y: rm.column(1).into_owned(),
+            centre,
+            v_base: v_c + rm * v_orbit,
+            w_b,
+            ecc: rm * ecc,
+            spin_rate,
+            spin,
+            curvature_bound,
+            foam: (pad.foam_modulus, 1.0 / pad.foam_modulus),
+            backing_modulus: pad.backing_modulus,
+            foam_thickness: pad.foam_thickness,
+            damping_time: pad.damping_time,
+            viscous_friction: pad.viscous_friction,
+            stiction_sq: pad.stiction_velocity * pad.stiction_velocity,
+        }
+    }
+
     /// The pad point at pad offset `(x, y)` (mm, before spin and orbit).
     #[inline]
     fn point(&self, x: f64, y: f64) -> CellPoint {
-        let (cs, ss) = self.spin;
-        let (rx, ry) = (cs * x - ss * y, ss * x + cs * y);
-        let local = Vector3::new(self.ecc.x + rx, self.ecc.y + ry, 0.0);
+        let (rx, ry) = self.spun((x, y));
         CellPoint {
-            arm: self.rm * local,
-            v_local: self.v_orbit + Vector3::new(-self.spin_rate * ry, self.spin_rate * rx, 0.0),
+            arm: self.ecc + self.axis_x * rx + self.axis_y * ry,
+            spun: (rx, ry),
         }
+    }
+
+    /// A pad-frame in-plane vector after the pad's spin.
+    #[inline]
+    fn spun(&self, (x, y): (f64, f64)) -> (f64, f64) {
+        let (cs, ss) = self.spin;
+        (cs * x - ss * y, ss * x + cs * y)
+    }
+
+    /// Velocity of the pad point `p` relative to the wood, bowl frame, mm/s: the centre's,
+    /// the orbit's, the tool's rotation and the pad's spin.
+    #[inline]
+    fn velocity(&self, p: &CellPoint) -> Vector3<f64> {
+        let v = self.v_base + self.w_b.cross(&p.arm);
+        if self.spin_rate == 0.0 {
+            return v;
+        }
+        let (rx, ry) = p.spun;
+        v + (self.axis_y * rx - self.axis_x * ry) * self.spin_rate
     }
 }
 
@@ -651,7 +714,7 @@ impl LocalSurface {
     }
 }
 
-/// The contact of one (sub-)cell.
+/// The contact of one (sub-)cell (its surface sample stays with the caller).
 #[derive(Clone, Copy)]
 struct CellResult {
     force_n: Vector3<f64>,
@@ -667,7 +730,6 @@ struct CellResult {
     pressure: f64,
     slide_speed: f64,
     preston: f64,
-    surface: SurfaceSample,
 }
 
 impl CellResult {
@@ -681,19 +743,13 @@ impl CellResult {
         pressure: 0.0,
         slide_speed: 0.0,
         preston: 0.0,
-        surface: SurfaceSample {
-            signed_distance: 0.0,
-            normal: Vector3::new(0.0, 0.0, 1.0),
-            closest: Point3::new(0.0, 0.0, 0.0),
-            segment: ProfileSegment::Flat,
-            profile_r: 0.0,
-            profile_z: 0.0,
-        },
     };
 
     /// Adds a sub-cell (a quarter of the parent): forces add, fraction and pressure
-    /// average, the deepest sub-cell's surface data are kept.
-    fn accumulate(&mut self, sub: &CellResult) {
+    /// average, the deepest sub-cell's point data are kept. True when they were (the
+    /// caller then keeps that sub-cell's surface sample too).
+    #[inline]
+    fn accumulate(&mut self, sub: &CellResult) -> bool {
         self.force_n += sub.force_n;
         self.force_t += sub.force_t;
         self.moment += sub.moment;
@@ -703,35 +759,35 @@ impl CellResult {
             self.penetration = self.penetration.max(sub.penetration);
             self.slide_speed = sub.slide_speed;
             self.preston = sub.preston;
-            self.surface = sub.surface;
+            return true;
         }
+        false
     }
 }
 
 /// Contact of one pad cell at `point` over the surface sample `s`, with radial direction
-/// `radial`, widths `(dr, dt)` (mm), concave sag bound `sag` (mm) and area `area` (mm²)
-/// (see the module docs). `None` when no part of the cell presses.
+/// `radial` (pad frame, after the spin), widths `(dr, dt)` (mm), concave sag bound `sag`
+/// (mm) and area `area` (mm²) (see the module docs). `None` when no part of the cell
+/// presses.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn cell_response<S: BowlSurface + ?Sized>(
     bowl: &S,
-    pad: &PadModel,
     f: &CellFrame,
     point: &CellPoint,
-    s: SurfaceSample,
-    radial: (f64, f64),
+    s: &SurfaceSample,
+    (cr, sr): (f64, f64),
     (dr, dt): (f64, f64),
     sag: f64,
     area: f64,
 ) -> Option<CellResult> {
-    let (cs, ss) = f.spin;
     let pen = -s.signed_distance;
     let n = s.normal;
-    // Penetration gradient over the pad plane, in the cell's radial/tangential axes.
-    let nl = f.rm.tr_mul(&n);
-    let (cr, sr) = (cs * radial.0 - ss * radial.1, ss * radial.0 + cs * radial.1);
-    let g_r = nl.x * cr + nl.y * sr;
-    let g_t = -nl.x * sr + nl.y * cr;
+    // Penetration gradient over the pad plane, in the cell's radial/tangential axes
+    // (the normal's pad-frame x and y).
+    let (nx, ny) = (f.axis_x.dot(&n), f.axis_y.dot(&n));
+    let g_r = nx * cr + ny * sr;
+    let g_t = -nx * sr + ny * cr;
     let (wr, wt) = (g_r * dr, g_t * dt);
     let w = 0.5 * (wr * wr + wt * wt).sqrt();
     // Mean positive penetration and contact fraction of the cell for a linear
@@ -743,7 +799,6 @@ fn cell_response<S: BowlSurface + ?Sized>(
     } else if pen <= -w {
         if pen + w + sag > 0.0 {
             return Some(CellResult {
-                surface: s,
                 gap: -(pen + w),
                 ..CellResult::ZERO
             });
@@ -753,33 +808,31 @@ fn cell_response<S: BowlSurface + ?Sized>(
         let u = pen + w;
         (u * u / (4.0 * w), u / (2.0 * w))
     };
-    let arm = point.arm;
-    let v = f.v_c + f.w_b.cross(&arm) + f.rm * point.v_local;
+    let v = f.velocity(point);
     let vn = v.dot(&n);
     let wood = bowl.wood_at(&s.closest);
-    let k_s = 1.0 / (1.0 / pad.foam_modulus + 1.0 / wood.stiffness);
-    let bottom = (pen - pad.foam_thickness).max(0.0);
-    let p = k_s * mean_pen + pad.backing_modulus * bottom - pad.damping_time * k_s * vn * frac;
+    // Foam and wood in series, (1/k_f + 1/k_w)⁻¹, with k_f's reciprocal kept per pad.
+    let k_s = wood.stiffness / (1.0 + wood.stiffness * f.foam.1);
+    let bottom = (pen - f.foam_thickness).max(0.0);
+    let p = k_s * mean_pen + f.backing_modulus * bottom - f.damping_time * k_s * vn * frac;
     if p <= 0.0 {
         return None;
     }
     let vt = v - n * vn;
     let speed = vt.norm();
-    let mu = wood.friction / (speed * speed + pad.stiction_velocity * pad.stiction_velocity).sqrt()
-        + pad.viscous_friction;
+    let mu = wood.friction / (speed * speed + f.stiction_sq).sqrt() + f.viscous_friction;
     let force_n = n * (p * area);
     let force_t = vt * (-p * area * mu);
     Some(CellResult {
         force_n,
         force_t,
-        moment: arm.cross(&(force_n + force_t)),
+        moment: point.arm.cross(&(force_n + force_t)),
         fraction: frac,
         gap: 0.0,
         penetration: pen,
         pressure: p,
         slide_speed: speed,
         preston: wood.preston,
-        surface: s,
     })
 }
 

@@ -85,6 +85,7 @@ const fn build_table() -> [(f64, f64); N] {
 /// `(sin u, cos u)`, `u` in rad: within a few 1e-16 of libm for |u| up to thousands of
 /// rad (see the module docs). Never panics; a non-finite `u` gives NaN.
 #[inline(always)]
+#[cfg(test)]
 pub(crate) fn sin_cos(u: f64) -> (f64, f64) {
     let k = (u * INV_STEP + ROUND_MAGIC) - ROUND_MAGIC;
     let r = (u - k * STEP_HI) - k * STEP_LO;
@@ -94,6 +95,27 @@ pub(crate) fn sin_cos(u: f64) -> (f64, f64) {
     let sr = r * (1.0 - r2 * (1.0 / 6.0) * (1.0 - r2 * (1.0 / 20.0) * (1.0 - r2 * (1.0 / 42.0))));
     let cr = 1.0 - r2 * 0.5 * (1.0 - r2 * (1.0 / 12.0) * (1.0 - r2 * (1.0 / 30.0)));
     (s0 * cr + c0 * sr, c0 * cr - s0 * sr)
+}
+
+/// [`sin_cos`] of each element (a few waves at once: written as loops over the array so
+/// the compiler can interleave or vectorise them), bit-identical to it element by element.
+#[inline(always)]
+pub(crate) fn sin_cos_array<const M: usize>(u: &[f64; M]) -> ([f64; M], [f64; M]) {
+    let k: [f64; M] = std::array::from_fn(|j| (u[j] * INV_STEP + ROUND_MAGIC) - ROUND_MAGIC);
+    let r: [f64; M] = std::array::from_fn(|j| (u[j] - k[j] * STEP_HI) - k[j] * STEP_LO);
+    let t: [(f64, f64); M] = std::array::from_fn(|j| TABLE[(k[j] as i64 as usize) & (N - 1)]);
+    let mut s = [0.0; M];
+    let mut c = [0.0; M];
+    for j in 0..M {
+        let (r, r2) = (r[j], r[j] * r[j]);
+        let sr =
+            r * (1.0 - r2 * (1.0 / 6.0) * (1.0 - r2 * (1.0 / 20.0) * (1.0 - r2 * (1.0 / 42.0))));
+        let cr = 1.0 - r2 * 0.5 * (1.0 - r2 * (1.0 / 12.0) * (1.0 - r2 * (1.0 / 30.0)));
+        let (s0, c0) = t[j];
+        s[j] = s0 * cr + c0 * sr;
+        c[j] = c0 * cr - s0 * sr;
+    }
+    (s, c)
 }
 
 #[cfg(test)]
@@ -138,6 +160,11 @@ mod tests {
         for u in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let (s, c) = sin_cos(u);
             assert!(s.is_nan() && c.is_nan());
+        }
+        let u = [-123.4, -0.3, 0.0, 7.7, 150.25];
+        let (s, c) = sin_cos_array(&u);
+        for j in 0..u.len() {
+            assert_eq!((s[j], c[j]), sin_cos(u[j]));
         }
     }
 }

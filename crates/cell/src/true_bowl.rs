@@ -54,7 +54,7 @@ use crate::error::{CellError, finite, in_range, non_negative};
 use crate::profile::{BowlDimensions, BowlProfile, ProfileFoot};
 use crate::rng::SplitMix64;
 use crate::wood::{WoodGrain, WoodProperties};
-use crate::trig::sin_cos;
+use crate::trig::sin_cos_array;
 
 /// Number of plane waves in the waviness texture.
 pub const WAVE_COUNT: usize = 4;
@@ -196,6 +196,51 @@ pub struct TrueBowl {
     wave_bound: f64,
     /// Bound on how much the perturbations can raise `|∇φ|` above 1.
     slope_bound: f64,
+    /// The waviness's plane waves, component by component (see [`WaveSet`]).
+    wave_set: WaveSet,
+}
+
+/// The waves of [`TrueBowlParts::waves`] as one array per component, so that the four
+/// phases, sines and sums of a query are straight loops over the waves the compiler can
+/// run side by side; `a·k` is kept premultiplied for the gradient.
+#[derive(Clone, Debug, PartialEq)]
+struct WaveSet {
+    /// Wave vector components, rad/mm.
+    k: [[f64; WAVE_COUNT]; 3],
+    /// `a_j·k_j` components, mm·rad/mm.
+    ak: [[f64; WAVE_COUNT]; 3],
+    /// Amplitudes, mm.
+    amplitude: [f64; WAVE_COUNT],
+    /// Phases, rad.
+    phase: [f64; WAVE_COUNT],
+}
+
+impl WaveSet {
+    fn new(waves: &[SurfaceWave; WAVE_COUNT]) -> Self {
+        let comp = |f: &dyn Fn(&SurfaceWave) -> f64| std::array::from_fn(|j| f(&waves[j]));
+        Self {
+            k: [
+                comp(&|w| w.wave_vector.x),
+                comp(&|w| w.wave_vector.y),
+                comp(&|w| w.wave_vector.z),
+            ],
+            ak: [
+                comp(&|w| w.amplitude * w.wave_vector.x),
+                comp(&|w| w.amplitude * w.wave_vector.y),
+                comp(&|w| w.amplitude * w.wave_vector.z),
+            ],
+            amplitude: comp(&|w| w.amplitude),
+            phase: comp(&|w| w.phase),
+        }
+    }
+
+    /// The phases `k_j·x + ψ_j` at `x` (bowl frame, mm), rad.
+    #[inline(always)]
+    fn phases(&self, x: &Point3<f64>) -> [f64; WAVE_COUNT] {
+        std::array::from_fn(|j| {
+            self.k[0][j] * x.x + self.k[1][j] * x.y + self.k[2][j] * x.z + self.phase[j]
+        })
+    }
 }
 
 /// One evaluation of the level-set function and its gradient.
@@ -355,6 +400,7 @@ impl TrueBowl {
                 .map(|w| w.amplitude.abs() * w.wave_vector.norm())
                 .sum::<f64>()
                 + 0.5,
+            wave_set: WaveSet::new(&parts.waves),
             parts,
             profile,
             world_from_bowl,
@@ -528,11 +574,12 @@ impl TrueBowl {
         foot: ProfileFoot,
     ) -> LevelSample {
         let base = p - n_map * d_map;
+        let ws = &self.wave_set;
+        let (sn, cs) = sin_cos_array(&ws.phases(&base));
         let (mut w_sum, mut w_grad) = (0.0, Vector3::zeros());
-        for wv in &self.parts.waves {
-            let (sn, cs) = sin_cos(wv.wave_vector.dot(&base.coords) + wv.phase);
-            w_sum += wv.amplitude * sn;
-            w_grad += wv.wave_vector * (wv.amplitude * cs);
+        for j in 0..WAVE_COUNT {
+            w_sum += ws.amplitude[j] * sn[j];
+            w_grad += Vector3::new(ws.ak[0][j], ws.ak[1][j], ws.ak[2][j]) * cs[j];
         }
         let w_tan = w_grad - n_map * n_map.dot(&w_grad);
         LevelSample {
@@ -639,10 +686,12 @@ impl BowlSurface for TrueBowl {
     fn distance_hessian(&self, s: &SurfaceSample, reach: f64) -> Option<Matrix3<f64>> {
         let mut h = revolution_hessian(&self.profile, s, reach)?;
         let n = s.normal;
-        for wv in &self.parts.waves {
-            let (sn, _) = sin_cos(wv.wave_vector.dot(&s.closest.coords) + wv.phase);
-            let kt = wv.wave_vector - n * n.dot(&wv.wave_vector);
-            h += kt * kt.transpose() * (wv.amplitude * sn);
+        let ws = &self.wave_set;
+        let (sn, _) = sin_cos_array(&ws.phases(&s.closest));
+        for (j, sn) in sn.iter().enumerate() {
+            let k = Vector3::new(ws.k[0][j], ws.k[1][j], ws.k[2][j]);
+            let kt = k - n * n.dot(&k);
+            h += kt * kt.transpose() * (ws.amplitude[j] * sn);
         }
         Some(h)
     }
