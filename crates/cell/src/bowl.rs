@@ -34,6 +34,9 @@ pub struct SurfaceSample {
     pub profile_z: f64,
 }
 
+/// Number of points [`BowlSurface::query_or_clearance_lanes`] answers at once.
+pub const QUERY_LANES: usize = 4;
+
 /// A bowl's surface, queried in its own frame.
 pub trait BowlSurface {
     /// Signed distance, normal and closest point at `p` (bowl frame, mm). The fast query
@@ -60,6 +63,20 @@ pub trait BowlSurface {
         } else {
             Err(s.signed_distance)
         }
+    }
+
+    /// [`Self::query_or_clearance`] of [`QUERY_LANES`] points at once: `p[j]` with band
+    /// `band[j]`. An implementation may answer them together (the true bowl does, so
+    /// that the lanes' dependency chains overlap); each lane must then be as accurate as
+    /// the single query (not necessarily bit for bit) and depend on its own point and
+    /// band only. The default asks one by one.
+    #[inline]
+    fn query_or_clearance_lanes(
+        &self,
+        p: &[Point3<f64>; QUERY_LANES],
+        band: &[f64; QUERY_LANES],
+    ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
+        std::array::from_fn(|j| self.query_or_clearance(&p[j], band[j]))
     }
 
     /// Hessian of the query's signed distance at the sample `s` (bowl frame, 1/mm), for

@@ -437,6 +437,153 @@ impl BowlProfile {
         (pr, pz, gr * inv, gz * inv)
     }
 
+    /// [`Self::closest`] of `L` points at once, `(r_j, z_j)` (r ≥ 0), lane by lane the
+    /// same pieces and formulas written without branches, so that the lanes' long
+    /// chains of square roots and divisions overlap (and vectorise): every lane computes
+    /// every piece and keeps the nearest (ties as in [`Self::closest`]), the wall's
+    /// Newton iteration runs a fixed [`Self::LANE_NEWTON_STEPS`] steps (renormalising
+    /// (sin t, cos t) after each). A lane whose wall foot matters (the flat is farther
+    /// than the wall's box) and whose last Newton step was not below [`Self::closest`]'s
+    /// own 1e-4 rad stopping step, nor pinned at a quadrant end, is answered by
+    /// [`Self::closest`] instead: every lane is as exact as the scalar query (to ~1e-12
+    /// mm, not bit for bit: one more Newton step and the renormalisations round
+    /// differently; tested).
+    pub fn closest_lanes<const L: usize>(&self, r: &[f64; L], z: &[f64; L]) -> [ProfileFoot; L] {
+        let (a, rim, depth, outer) = (self.a, self.rim, self.depth, self.outer);
+        let (ea, eh) = (self.semi_r, self.depth);
+        let (ia, ih) = (self.inv_semi_r, self.inv_depth);
+        // Air or wood (Self::is_air, with the inner height's sqrt done for every lane).
+        let air: [bool; L] = std::array::from_fn(|j| {
+            let u = ((r[j] - a) * ia).clamp(0.0, 1.0);
+            let inner = if r[j] <= a {
+                0.0
+            } else {
+                depth - depth * (1.0 - u * u).max(0.0).sqrt()
+            };
+            z[j] > depth || r[j] > outer || (r[j] <= rim && z[j] > inner)
+        });
+        // Wall foot by Newton from the scaled-radial guess (Self::closest_on_wall).
+        let mut sn = [0.0; L];
+        let mut cn = [0.0; L];
+        for j in 0..L {
+            let s0 = ((r[j] - a) * ia).max(0.0);
+            let c0 = ((depth - z[j]) * ih).max(0.0);
+            let n2 = s0 * s0 + c0 * c0;
+            let inv = 1.0 / n2.sqrt();
+            (sn[j], cn[j]) = if n2 > 1e-300 {
+                (s0 * inv, c0 * inv)
+            } else {
+                (std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2)
+            };
+        }
+        let mut converged = [false; L];
+        for _ in 0..Self::LANE_NEWTON_STEPS {
+            for j in 0..L {
+                let (s, c) = (sn[j], cn[j]);
+                let (u, w) = (r[j] - a, z[j] - depth);
+                let (pu, pw) = (ea * s, -eh * c);
+                let (du, dw) = (pu - u, pw - w);
+                let (tu, tw) = (ea * c, eh * s);
+                let g1 = du * tu + dw * tw;
+                let tt = tu * tu + tw * tw;
+                let g2 = tt - du * pu - dw * pw;
+                let g2 = if g2 <= 0.1 * tt { tt } else { g2 };
+                let dt = (-g1 / g2).clamp(-0.5, 0.5);
+                let dt2 = dt * dt;
+                let sd = dt
+                    * (1.0
+                        - dt2
+                            * (1.0 / 6.0)
+                            * (1.0 - dt2 * (1.0 / 20.0) * (1.0 - dt2 * (1.0 / 42.0))));
+                let cd =
+                    1.0 - dt2 * 0.5 * (1.0 - dt2 * (1.0 / 12.0) * (1.0 - dt2 * (1.0 / 30.0)));
+                let (ns, nc) = (s * cd + c * sd, c * cd - s * sd);
+                let inv = 1.0 / (ns * ns + nc * nc).sqrt();
+                let (ns, nc) = if ns < 0.0 {
+                    (0.0, 1.0)
+                } else if nc < 0.0 {
+                    (1.0, 0.0)
+                } else {
+                    (ns * inv, nc * inv)
+                };
+                converged[j] = dt.abs() < 1e-4 || (ns == s && nc == c);
+                sn[j] = ns;
+                cn[j] = nc;
+            }
+        }
+        let mut out = [ProfileFoot {
+            r: 0.0,
+            z: 0.0,
+            normal_r: 0.0,
+            normal_z: 1.0,
+            signed_distance: 0.0,
+            segment: ProfileSegment::Flat,
+        }; L];
+        for j in 0..L {
+            let (r, z) = (r[j], z[j]);
+            // Flat, z = 0, 0 ≤ r ≤ a.
+            let fr = r.min(a);
+            let mut best_d2 = (r - fr) * (r - fr) + z * z;
+            let mut best = (fr, 0.0, 0.0, 1.0, ProfileSegment::Flat);
+            let box_r = (a - r).max(r - rim).max(0.0);
+            let box_z = (-z).max(z - depth).max(0.0);
+            let wall_matters = best_d2 > box_r * box_r + box_z * box_z;
+            if wall_matters && !converged[j] {
+                out[j] = self.closest(r, z);
+                continue;
+            }
+            // The wall (its distance is never below the box's, so taking it only when
+            // strictly nearer than the flat is the scalar query's choice).
+            let (s, c) = (sn[j], cn[j]);
+            let (wr, wz) = (a + ea * s, depth - eh * c);
+            let (gr, gz) = (-s * ia, c * ih);
+            let inv = 1.0 / (gr * gr + gz * gz).sqrt();
+            let d2 = (r - wr) * (r - wr) + (z - wz) * (z - wz);
+            if wall_matters && d2 < best_d2 {
+                best_d2 = d2;
+                best = (wr, wz, gr * inv, gz * inv, ProfileSegment::Wall);
+            }
+            // Rim top z = H, R ≤ r ≤ R + w.
+            let tr = r.clamp(rim, outer);
+            let d2 = (r - tr) * (r - tr) + (z - depth) * (z - depth);
+            if d2 < best_d2 {
+                best_d2 = d2;
+                best = (tr, depth, 0.0, 1.0, ProfileSegment::RimTop);
+            }
+            // Outer wall r = R + w, z ≤ H.
+            let oz = z.min(depth);
+            let d2 = (r - outer) * (r - outer) + (z - oz) * (z - oz);
+            if d2 < best_d2 {
+                best_d2 = d2;
+                best = (outer, oz, 1.0, 0.0, ProfileSegment::OuterWall);
+            }
+            let d = best_d2.sqrt();
+            let (pr, pz, mut nr, mut nz, segment) = best;
+            // Off the piece's interior (at a corner) the normal is the direction to the point.
+            let sign = if air[j] { 1.0 } else { -1.0 };
+            let id = 1.0 / d;
+            let (dr, dz) = ((r - pr) * id, (z - pz) * id);
+            if d > 1e-9 && (dr * nr + dz * nz) * sign < 1.0 - 1e-9 {
+                nr = sign * dr;
+                nz = sign * dz;
+            }
+            out[j] = ProfileFoot {
+                r: pr,
+                z: pz,
+                normal_r: nr,
+                normal_z: nz,
+                signed_distance: sign * d,
+                segment,
+            };
+        }
+        out
+    }
+
+    /// Newton steps [`Self::closest_lanes`] takes on the wall: from the scaled-radial
+    /// guess, within a pad's reach of the nominal-sized walls (ellipses within ~10 % of a
+    /// circle) the step falls below 1e-4 rad by the second or third.
+    pub const LANE_NEWTON_STEPS: usize = 3;
+
     /// Ellipse parameter `t ∈ [0, π/2]` of a wall point `(r, z)`:
     /// `atan2((r − a)/A, (H − z)/H)`, clamped (0 on the flat, π/2 at the rim).
     pub fn wall_parameter_of(&self, r: f64, z: f64) -> f64 {
@@ -527,6 +674,47 @@ mod tests {
             }
         }
         best
+    }
+
+    /// Property: the lane-wise closest point agrees with the single one on every lane:
+    /// same piece and distance within 1e-12 mm (the distance is stationary in the foot),
+    /// foot within 1e-6 mm and normal within 1e-8 (the single query stops after a Newton
+    /// step below 1e-4 rad, ≈ 1e-8 rad from the root; the lanes take one more step),
+    /// over the wall's band, the flat, the flat's edge, the rim's corner and far inside
+    /// the cavity (where the wall's Newton iteration may need the scalar fallback).
+    #[test]
+    fn lane_closest_matches_the_single_one() {
+        let p = nominal();
+        let mut rng = arm::rng::SplitMix64::new(5);
+        let mut worst = [0.0f64; 3];
+        for _ in 0..20_000 {
+            let mut r = [0.0; 4];
+            let mut z = [0.0; 4];
+            for j in 0..4 {
+                (r[j], z[j]) = match rng.next_f64() {
+                    u if u < 0.5 => {
+                        let (wr, wz) = p.wall_point(rng.uniform(0.0, std::f64::consts::FRAC_PI_2));
+                        let f = p.closest(wr, wz);
+                        let off = rng.uniform(-12.0, 12.0);
+                        ((wr + off * f.normal_r).max(0.0), wz + off * f.normal_z)
+                    }
+                    u if u < 0.7 => (rng.uniform(0.0, 50.0), rng.uniform(-8.0, 8.0)),
+                    u if u < 0.85 => (rng.uniform(170.0, 230.0), rng.uniform(130.0, 170.0)),
+                    _ => (rng.uniform(0.0, 180.0), rng.uniform(-20.0, 160.0)),
+                };
+            }
+            let lanes = p.closest_lanes(&r, &z);
+            for j in 0..4 {
+                let s = p.closest(r[j], z[j]);
+                let l = lanes[j];
+                assert_eq!(l.segment, s.segment, "({}, {})", r[j], z[j]);
+                worst[0] = worst[0].max((l.signed_distance - s.signed_distance).abs());
+                worst[1] = worst[1].max((l.r - s.r).hypot(l.z - s.z));
+                worst[2] = worst[2].max((l.normal_r - s.normal_r).hypot(l.normal_z - s.normal_z));
+            }
+        }
+        eprintln!("worst lane differences (distance, foot, normal) {worst:?}");
+        assert!(worst[0] < 1e-12 && worst[1] < 1e-6 && worst[2] < 1e-8, "{worst:?}");
     }
 
     proptest! {

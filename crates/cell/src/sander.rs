@@ -45,7 +45,7 @@
 use arm::Pose;
 use nalgebra::{Point3, Vector3};
 
-use crate::bowl::{BowlSurface, SurfaceSample};
+use crate::bowl::{BowlSurface, QUERY_LANES, SurfaceSample};
 use crate::error::{CellError, in_range, non_negative, positive};
 use crate::profile::ProfileSegment;
 
@@ -295,6 +295,8 @@ pub struct SanderContact {
     /// Per sample: the bowl-frame point of its last out-of-reach query and the
     /// clearance proven there (see [`SanderContact::evaluate_coherent`]).
     clearance: Vec<Clearance>,
+    /// Per sample: its query of the current evaluation (`None`: out of reach).
+    queried: Vec<Option<SurfaceSample>>,
     wrench: ContactWrench,
 }
 
@@ -322,6 +324,70 @@ impl Clearance {
     }
 }
 
+/// Up to [`QUERY_LANES`] pad samples waiting for one lane-wise query.
+struct LaneBatch {
+    index: [usize; QUERY_LANES],
+    point: [Point3<f64>; QUERY_LANES],
+    band: [f64; QUERY_LANES],
+    used: usize,
+}
+
+impl LaneBatch {
+    const EMPTY: Self = Self {
+        index: [0; QUERY_LANES],
+        point: [Point3::new(0.0, 0.0, 0.0); QUERY_LANES],
+        band: [0.0; QUERY_LANES],
+        used: 0,
+    };
+
+    /// Adds sample `k` at `p` (bowl frame, mm) with band `band` (mm); true when full.
+    #[inline]
+    fn push(&mut self, k: usize, p: Point3<f64>, band: f64) -> bool {
+        (self.index[self.used], self.point[self.used], self.band[self.used]) = (k, p, band);
+        self.used += 1;
+        self.used == QUERY_LANES
+    }
+
+    /// Queries the batch (if not empty) and files each answer: the sample in `queried`,
+    /// or the proven clearance in `clearance` (when `coherent`). Leaves it empty.
+    #[inline]
+    fn run<S: BowlSurface + ?Sized>(
+        &mut self,
+        bowl: &S,
+        queried: &mut [Option<SurfaceSample>],
+        clearance: &mut [Clearance],
+        coherent: bool,
+    ) {
+        if self.used == 0 {
+            return;
+        }
+        for j in self.used..QUERY_LANES {
+            (self.point[j], self.band[j]) = (self.point[0], self.band[0]);
+        }
+        let answers = bowl.query_or_clearance_lanes(&self.point, &self.band);
+        for (j, answer) in answers.iter().enumerate().take(self.used) {
+            let k = self.index[j];
+            match *answer {
+                Ok(s) => {
+                    queried[k] = Some(s);
+                    if coherent {
+                        clearance[k] = Clearance::UNKNOWN;
+                    }
+                }
+                Err(bound) => {
+                    if coherent {
+                        clearance[k] = Clearance {
+                            anchor: self.point[j],
+                            bound,
+                        };
+                    }
+                }
+            }
+        }
+        self.used = 0;
+    }
+}
+
 impl SanderContact {
     /// A contact evaluator for a validated model (allocates its workspace once).
     pub fn new(model: SanderModel) -> Result<Self, CellError> {
@@ -329,12 +395,14 @@ impl SanderContact {
         let (samples, sample_area) = pad_samples(&model.pad);
         let points = vec![PadPointState::IDLE; samples.len()];
         let clearance = vec![Clearance::UNKNOWN; samples.len()];
+        let queried = vec![None; samples.len()];
         Ok(Self {
             model,
             samples,
             sample_area,
             points,
             clearance,
+            queried,
             wrench: ContactWrench::NONE,
         })
     }
@@ -437,9 +505,14 @@ impl SanderContact {
             profile.curvature_bound(),
             pad,
         );
+        // Pass 1: the samples that may touch (not far, no proven clearance) are queried
+        // QUERY_LANES at a time; a batch's spare lanes repeat its first point and are
+        // dropped. Each lane depends on its own point only, so a sample's answer is the
+        // same whichever samples share its batch (coherent or not).
+        let mut batch = LaneBatch::EMPTY;
         for (k, cell) in self.samples.iter().enumerate() {
-            let state = &mut self.points[k];
-            *state = PadPointState::IDLE;
+            self.points[k] = PadPointState::IDLE;
+            self.queried[k] = None;
             if far {
                 continue;
             }
@@ -448,24 +521,22 @@ impl SanderContact {
             // although the centre's tangent plane clears them.
             let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
             let (p_x, band) = (frame.centre + point.arm, cell.reach + sag);
-            let clearance = &mut self.clearance[k];
-            if coherent && clearance.holds(&p_x, band) {
+            if coherent && self.clearance[k].holds(&p_x, band) {
                 continue;
             }
-            let s = match bowl.query_or_clearance(&p_x, band) {
-                Ok(s) => {
-                    if coherent {
-                        *clearance = Clearance::UNKNOWN;
-                    }
-                    s
-                }
-                Err(bound) => {
-                    if coherent {
-                        *clearance = Clearance { anchor: p_x, bound };
-                    }
-                    continue;
-                }
+            if batch.push(k, p_x, band) {
+                batch.run(bowl, &mut self.queried, &mut self.clearance, coherent);
+            }
+        }
+        batch.run(bowl, &mut self.queried, &mut self.clearance, coherent);
+        // Pass 2: the mechanics of the queried samples, in sample order.
+        for (k, cell) in self.samples.iter().enumerate() {
+            let Some(s) = self.queried[k] else {
+                continue;
             };
+            let state = &mut self.points[k];
+            let point = frame.point(cell.x, cell.y);
+            let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
             // The cell's radial axis after the pad's spin, pad frame (shared by its
             // sub-cells).
             let radial = frame.spun(cell.radial);

@@ -49,7 +49,7 @@ use std::f64::consts::TAU;
 use arm::Pose;
 use nalgebra::{Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::bowl::{BowlSurface, SurfaceSample, revolution_hessian};
+use crate::bowl::{BowlSurface, QUERY_LANES, SurfaceSample, revolution_hessian};
 use crate::error::{CellError, finite, in_range, non_negative};
 use crate::profile::{BowlDimensions, BowlProfile, ProfileFoot};
 use crate::rng::SplitMix64;
@@ -679,6 +679,104 @@ impl BowlSurface for TrueBowl {
         })
     }
 
+    /// The lanes side by side: the same formulas as [`Self::query_or_clearance`]'s
+    /// (`level_within` and `waved`), in straight loops over the lanes, the profile feet
+    /// from [`BowlProfile::closest_lanes`], the sixteen wave phases' sines in one pass.
+    /// At and below the flat (z ≤ 0) the out-of-round map's blend and slope are exactly
+    /// zero here too, so those lanes reduce to the flat case up to the rounding of one
+    /// more normalisation.
+    fn query_or_clearance_lanes(
+        &self,
+        p: &[Point3<f64>; QUERY_LANES],
+        band: &[f64; QUERY_LANES],
+    ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
+        const L: usize = QUERY_LANES;
+        let depth = self.parts.dimensions.depth;
+        let (ca, sa) = (&self.parts.out_of_round_cos, &self.parts.out_of_round_sin);
+        // Out-of-round map: azimuth, harmonics, blend, the mapped radius.
+        let (mut c1, mut s1, mut rho) = ([0.0; L], [0.0; L], [0.0; L]);
+        let (mut sum, mut dsum, mut w, mut dw, mut inv_scale) =
+            ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
+        let z: [f64; L] = std::array::from_fn(|j| p[j].z);
+        for j in 0..L {
+            let (x, y) = (p[j].x, p[j].y);
+            let r = (x * x + y * y).sqrt();
+            let ir = 1.0 / r;
+            let (c, s) = if r > 1e-12 { (x * ir, y * ir) } else { (1.0, 0.0) };
+            let (mut ck, mut sk) = (c, s);
+            let (mut su, mut ds) = (0.0, 0.0);
+            for i in 0..3 {
+                let nk = ck * c - sk * s;
+                sk = sk * c + ck * s;
+                ck = nk;
+                let k = (i + 2) as f64;
+                su += ca[i] * ck + sa[i] * sk;
+                ds += k * (sa[i] * ck - ca[i] * sk);
+            }
+            let xz = (z[j] * self.inv_depth).clamp(0.0, 1.0);
+            let ww = xz * xz * (3.0 - 2.0 * xz);
+            dw[j] = if z[j] > 0.0 && z[j] < depth {
+                6.0 * xz * (1.0 - xz) * self.inv_depth
+            } else {
+                0.0
+            };
+            let is = 1.0 / (1.0 + ww * su);
+            (c1[j], s1[j], rho[j]) = (c, s, r * is);
+            (sum[j], dsum[j], w[j], inv_scale[j]) = (su, ds, ww, is);
+        }
+        let feet = self.profile.closest_lanes(&rho, &z);
+        // The mapped surface's normal and distance, and the base points.
+        let mut n_map = [Vector3::zeros(); L];
+        let mut d_map = [0.0; L];
+        let mut phases = [0.0; L * WAVE_COUNT];
+        for j in 0..L {
+            let (nr, nz) = (feet[j].normal_r, feet[j].normal_z);
+            let is = inv_scale[j];
+            let g_r = nr * is;
+            let g_t = -nr * w[j] * dsum[j] * is * is;
+            let g_z = nz - nr * rho[j] * dw[j] * sum[j] * is;
+            let g_map = Vector3::new(
+                g_r * c1[j] - g_t * s1[j],
+                g_r * s1[j] + g_t * c1[j],
+                g_z,
+            );
+            let inv_gm = 1.0 / g_map.norm();
+            n_map[j] = g_map * inv_gm;
+            d_map[j] = feet[j].signed_distance * inv_gm;
+            let base = p[j] - n_map[j] * d_map[j];
+            let ph = self.wave_set.phases(&base);
+            phases[j * WAVE_COUNT..(j + 1) * WAVE_COUNT].copy_from_slice(&ph);
+        }
+        let (sn, cs) = sin_cos_array(&phases);
+        let ws = &self.wave_set;
+        std::array::from_fn(|j| {
+            self.clear_of(band[j], d_map[j])?;
+            let (mut w_sum, mut w_grad) = (0.0, Vector3::zeros());
+            for i in 0..WAVE_COUNT {
+                let q = j * WAVE_COUNT + i;
+                w_sum += ws.amplitude[i] * sn[q];
+                w_grad += Vector3::new(ws.ak[0][i], ws.ak[1][i], ws.ak[2][i]) * cs[q];
+            }
+            let n0 = n_map[j];
+            let grad = n0 - (w_grad - n0 * n0.dot(&w_grad));
+            let ign = 1.0 / grad.norm();
+            let n = grad * ign;
+            let d = (d_map[j] - w_sum) * ign;
+            if d >= band[j] {
+                return Err(d);
+            }
+            let f = &feet[j];
+            Ok(SurfaceSample {
+                signed_distance: d,
+                normal: n,
+                closest: p[j] - n * d,
+                segment: f.segment,
+                profile_r: f.r,
+                profile_z: f.z,
+            })
+        })
+    }
+
     /// The true-dimension surface of revolution's Hessian ([`revolution_hessian`]) plus
     /// the waviness's own, `−∇²W = Σ a_j sin(k_j·x + ψ_j) P k_j k_jᵀ P` at the closest
     /// point (P: the tangent projection; φ = d − W). The out-of-round map's share, of the
@@ -893,6 +991,74 @@ mod tests {
             span = (span.0 / 8.0, span.1 / 8.0);
         }
         best
+    }
+
+    /// Property: the lane-wise query answers every lane as the single query does —
+    /// the same clearance verdict (unless the distance is within 1e-9 mm of the band),
+    /// distance within 1e-10 mm, closest point and normal within 1e-9 (the profile foot's
+    /// Newton tolerance, see `lane_closest_matches_the_single_one`, carried through the
+    /// out-of-round map and the waviness at the base point) — on the wall,
+    /// the flat, across the flat's edge, near the rim, on the axis, inside the wood and
+    /// beyond the band, on several true bowls; and a lane's answer does not depend on
+    /// the other lanes' points.
+    #[test]
+    fn lane_query_matches_the_single_query() {
+        let mut rng = SplitMix64::new(99);
+        let mut worst = (0.0f64, 0.0f64, 0.0f64);
+        let mut compared = 0;
+        for seed in [1, 4, 9] {
+            let b = bowl(seed);
+            let prof = b.profile;
+            for _ in 0..3000 {
+                let mut pts = [Point3::origin(); QUERY_LANES];
+                let mut bands = [0.0; QUERY_LANES];
+                for j in 0..QUERY_LANES {
+                    let th = rng.uniform(-3.2, 3.2);
+                    let (r, z) = match rng.next_f64() {
+                        u if u < 0.5 => {
+                            let (r0, z0) = prof.wall_point(rng.uniform(0.0, 1.5708));
+                            let f = prof.closest(r0, z0);
+                            let off = rng.uniform(-8.0, 10.0);
+                            (r0 + off * f.normal_r, z0 + off * f.normal_z)
+                        }
+                        u if u < 0.8 => (rng.uniform(0.0, 60.0), rng.uniform(-6.0, 8.0)),
+                        u if u < 0.95 => (rng.uniform(150.0, 230.0), rng.uniform(120.0, 170.0)),
+                        _ => (rng.uniform(0.0, 1e-13), rng.uniform(-3.0, 3.0)),
+                    };
+                    pts[j] = Point3::new(r.max(0.0) * th.cos(), r.max(0.0) * th.sin(), z);
+                    bands[j] = rng.uniform(0.5, 9.0);
+                }
+                let lanes = b.query_or_clearance_lanes(&pts, &bands);
+                for j in 0..QUERY_LANES {
+                    let single = b.query_or_clearance(&pts[j], bands[j]);
+                    match (lanes[j], single) {
+                        (Ok(l), Ok(s)) => {
+                            worst.0 = worst.0.max((l.signed_distance - s.signed_distance).abs());
+                            worst.1 = worst.1.max((l.closest - s.closest).norm());
+                            worst.2 = worst.2.max((l.normal - s.normal).norm());
+                            assert_eq!(l.segment, s.segment, "{:?}", pts[j]);
+                            compared += 1;
+                        }
+                        (Err(l), Err(s)) => assert!(l > bands[j] && (l - s).abs() < 1e-9),
+                        (l, s) => {
+                            let d = b.query(&pts[j]).signed_distance;
+                            assert!((d - bands[j]).abs() < 1e-9, "{:?}: {l:?} vs {s:?}", pts[j]);
+                        }
+                    }
+                    // The same point in another batch gives the same bits.
+                    let mut other = [Point3::new(10.0, 5.0, 1.0); QUERY_LANES];
+                    other[QUERY_LANES - 1 - j] = pts[j];
+                    let mut ob = [2.0; QUERY_LANES];
+                    ob[QUERY_LANES - 1 - j] = bands[j];
+                    assert_eq!(b.query_or_clearance_lanes(&other, &ob)[QUERY_LANES - 1 - j], lanes[j]);
+                }
+            }
+        }
+        eprintln!("{compared} lanes; worst (distance, closest point, normal) {worst:?}");
+        assert!(
+            compared > 10_000 && worst.0 < 1e-10 && worst.1 < 1e-9 && worst.2 < 1e-9,
+            "{worst:?}"
+        );
     }
 
     proptest! {

@@ -1,7 +1,8 @@
 //! Steps the bench's sanding scenes (pad on the bottom, pad tilted 10° on the wall) a
 //! fixed number of times, for instruction-count profiles of the contact step:
 //! `valgrind --tool=callgrind target/release/examples/contact_steps wall 2000`.
-//! Prints the summed contact force so the work cannot be optimised away.
+//! Prints the mean contact force (so the work cannot be optimised away) and the time
+//! per step of the fastest 500-step chunk.
 
 use arm::{AnalyticIk, Pose, Stance};
 use cell::BowlSurface;
@@ -57,10 +58,25 @@ fn main() {
     let mut cell = SimCell::new(&config).unwrap();
     cell.send(&ArmCommand::Position(solve(-0.3))).unwrap();
     cell.wait_until(0.5);
+    // Wall time per step: the fastest of the 500-step chunks, robust to other jobs'
+    // preemptions on a shared machine (callgrind's instruction counts are the steadier
+    // measure; this one is for orientation).
     let mut sum = 0.0;
-    for _ in 0..steps {
-        cell.step().unwrap();
-        sum += cell.probe().contact.normal_force;
+    let mut best = f64::INFINITY;
+    let mut done = 0;
+    while done < steps {
+        let chunk = (steps - done).min(500);
+        let t0 = std::time::Instant::now();
+        for _ in 0..chunk {
+            cell.step().unwrap();
+            sum += cell.probe().contact.normal_force;
+        }
+        best = best.min(t0.elapsed().as_secs_f64() / chunk as f64);
+        done += chunk;
     }
-    println!("{scene}: {steps} steps, mean normal force {:.6} N", sum / steps as f64);
+    println!(
+        "{scene}: {steps} steps, mean normal force {:.6} N, fastest chunk {:.2} µs/step",
+        sum / steps as f64,
+        best * 1e6
+    );
 }
