@@ -442,7 +442,7 @@ impl BowlProfile {
     /// chains of square roots and divisions overlap (and vectorise): every lane computes
     /// every piece and keeps the nearest (ties as in [`Self::closest`]), the wall's
     /// Newton iteration runs a fixed [`Self::LANE_NEWTON_STEPS`] steps (renormalising
-    /// (sin t, cos t) after each). A lane whose wall foot matters (the flat is farther
+    /// (sin t, cos t) after each to first order). A lane whose wall foot matters (the flat is farther
     /// than the wall's box) and whose last Newton step was not below [`Self::closest`]'s
     /// own 1e-4 rad stopping step, nor pinned at a quadrant end, is answered by
     /// [`Self::closest`] instead: every lane is as exact as the scalar query (to ~1e-12
@@ -498,7 +498,10 @@ impl BowlProfile {
                 let cd =
                     1.0 - dt2 * 0.5 * (1.0 - dt2 * (1.0 / 12.0) * (1.0 - dt2 * (1.0 / 30.0)));
                 let (ns, nc) = (s * cd + c * sd, c * cd - s * sd);
-                let inv = 1.0 / (ns * ns + nc * nc).sqrt();
+                // The series rotation keeps |(s, c)| = 1 within ~1e-8 (|dt| ≤ 0.5); one
+                // Newton step of 1/√x from 1 restores it to rounding, with no sqrt or
+                // division: 1/√(1 + ε) = 1 − ε/2 + O(ε²).
+                let inv = 1.5 - 0.5 * (ns * ns + nc * nc);
                 let (ns, nc) = if ns < 0.0 {
                     (0.0, 1.0)
                 } else if nc < 0.0 {

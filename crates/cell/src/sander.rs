@@ -295,8 +295,6 @@ pub struct SanderContact {
     /// Per sample: the bowl-frame point of its last out-of-reach query and the
     /// clearance proven there (see [`SanderContact::evaluate_coherent`]).
     clearance: Vec<Clearance>,
-    /// Per sample: its query of the current evaluation (`None`: out of reach).
-    queried: Vec<Option<SurfaceSample>>,
     wrench: ContactWrench,
 }
 
@@ -340,52 +338,130 @@ impl LaneBatch {
         used: 0,
     };
 
-    /// Adds sample `k` at `p` (bowl frame, mm) with band `band` (mm); true when full.
+    /// Adds sample `k` at `p` (bowl frame, mm) with band `band` (mm); the batch must not
+    /// be full.
     #[inline]
-    fn push(&mut self, k: usize, p: Point3<f64>, band: f64) -> bool {
+    fn push(&mut self, k: usize, p: Point3<f64>, band: f64) {
         (self.index[self.used], self.point[self.used], self.band[self.used]) = (k, p, band);
         self.used += 1;
-        self.used == QUERY_LANES
     }
 
-    /// Queries the batch (if not empty) and files each answer: the sample in `queried`,
-    /// or the proven clearance in `clearance` (when `coherent`). Leaves it empty.
+    /// The lane-wise query of the batch (spare lanes repeat the first point).
     #[inline]
-    fn run<S: BowlSurface + ?Sized>(
+    fn query<S: BowlSurface + ?Sized>(
         &mut self,
         bowl: &S,
-        queried: &mut [Option<SurfaceSample>],
-        clearance: &mut [Clearance],
-        coherent: bool,
-    ) {
-        if self.used == 0 {
-            return;
-        }
+    ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
         for j in self.used..QUERY_LANES {
             (self.point[j], self.band[j]) = (self.point[0], self.band[0]);
         }
-        let answers = bowl.query_or_clearance_lanes(&self.point, &self.band);
-        for (j, answer) in answers.iter().enumerate().take(self.used) {
-            let k = self.index[j];
-            match *answer {
-                Ok(s) => {
-                    queried[k] = Some(s);
-                    if coherent {
-                        clearance[k] = Clearance::UNKNOWN;
-                    }
-                }
-                Err(bound) => {
-                    if coherent {
-                        clearance[k] = Clearance {
-                            anchor: self.point[j],
-                            bound,
-                        };
-                    }
-                }
-            }
-        }
-        self.used = 0;
+        bowl.query_or_clearance_lanes(&self.point, &self.band)
     }
+}
+
+/// The contact sums of one evaluation, bowl frame (N, N·mm about the pad centre, mm², mm).
+struct Totals {
+    force: Vector3<f64>,
+    moment: Vector3<f64>,
+    normal_sum: Vector3<f64>,
+    tangential_sum: Vector3<f64>,
+    area_in_contact: f64,
+    max_pen: f64,
+}
+
+impl Totals {
+    const ZERO: Self = Self {
+        force: Vector3::new(0.0, 0.0, 0.0),
+        moment: Vector3::new(0.0, 0.0, 0.0),
+        normal_sum: Vector3::new(0.0, 0.0, 0.0),
+        tangential_sum: Vector3::new(0.0, 0.0, 0.0),
+        area_in_contact: 0.0,
+        max_pen: 0.0,
+    };
+
+    /// Adds one cell's contact (cells of area `a`, mm²).
+    #[inline]
+    fn add(&mut self, c: &CellResult, a: f64) {
+        self.force += c.force_n + c.force_t;
+        self.moment += c.moment;
+        self.normal_sum += c.force_n;
+        self.tangential_sum += c.force_t;
+        self.area_in_contact += c.fraction * a;
+        self.max_pen = self.max_pen.max(c.penetration);
+    }
+}
+
+/// The contact of pad cell `cell` (area `a`, mm²) whose centre's query is `s`: the
+/// cell's response, refined into 2×2 sub-cells where the contact front crosses it;
+/// with the surface sample its pad-point state reports. `None` when it does not press.
+#[inline]
+fn cell_contact<S: BowlSurface + ?Sized>(
+    bowl: &S,
+    pad: &PadModel,
+    frame: &CellFrame,
+    cell: &PadCell,
+    s: &SurfaceSample,
+    a: f64,
+) -> Option<(CellResult, SurfaceSample)> {
+    let point = frame.point(cell.x, cell.y);
+    let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
+    // The cell's radial axis after the pad's spin, pad frame (shared by its sub-cells).
+    let radial = frame.spun(cell.radial);
+    let c = cell_response(bowl, frame, &point, s, radial, (cell.dr, cell.dt), sag, a)?;
+    // Cells the contact front crosses are split in 2×2 sub-cells (one level), so fronts
+    // and edges (the rim's corner) are resolved where they are.
+    if c.fraction >= 1.0 || !pad.refine_fronts {
+        return Some((c, *s));
+    }
+    let local = LocalSurface::at(bowl, s, cell.reach);
+    // Clear of the tangent plane by more than the local (not the global) sag: no corner
+    // can touch.
+    if let Some(l) = &local
+        && c.fraction == 0.0
+        && c.gap > l.sag(cell.reach)
+    {
+        return None;
+    }
+    let (ur, ut) = cell.radial;
+    let (tr, tt) = (-ut, ur);
+    let sub_reach = 0.5 * cell.reach;
+    let sub_sag = match &local {
+        Some(l) => l.sag(sub_reach),
+        None => 0.5 * frame.curvature_bound * sub_reach * sub_reach,
+    };
+    let mut sum = CellResult::ZERO;
+    let mut surface = *s;
+    for (sr, st) in [(-0.25, -0.25), (-0.25, 0.25), (0.25, -0.25), (0.25, 0.25)] {
+        let (ox, oy) = (
+            sr * cell.dr * ur + st * cell.dt * tr,
+            sr * cell.dr * ut + st * cell.dt * tt,
+        );
+        let sub_point = frame.point(cell.x + ox, cell.y + oy);
+        let sample = match &local {
+            Some(l) => Some(l.sample(
+                &(frame.centre + sub_point.arm),
+                &(sub_point.arm - point.arm),
+            )),
+            None => bowl.query_within(&(frame.centre + sub_point.arm), sub_reach + sub_sag),
+        };
+        let Some(ss) = sample else {
+            continue;
+        };
+        if let Some(sub) = cell_response(
+            bowl,
+            frame,
+            &sub_point,
+            &ss,
+            radial,
+            (0.5 * cell.dr, 0.5 * cell.dt),
+            sub_sag,
+            0.25 * a,
+        ) && sum.accumulate(&sub)
+        {
+            surface = ss;
+        }
+    }
+    (sum.fraction > 0.0).then_some((sum, surface))
 }
 
 impl SanderContact {
@@ -395,14 +471,12 @@ impl SanderContact {
         let (samples, sample_area) = pad_samples(&model.pad);
         let points = vec![PadPointState::IDLE; samples.len()];
         let clearance = vec![Clearance::UNKNOWN; samples.len()];
-        let queried = vec![None; samples.len()];
         Ok(Self {
             model,
             samples,
             sample_area,
             points,
             clearance,
-            queried,
             wrench: ContactWrench::NONE,
         })
     }
@@ -485,16 +559,10 @@ impl SanderContact {
         let (ss, cs) = (spin_rate * tool.time).sin_cos();
 
         let n_total = self.samples.len();
-        let mut force = Vector3::zeros();
-        let mut moment = Vector3::zeros();
-        let mut normal_sum = Vector3::zeros();
-        let mut tangential_sum = Vector3::zeros();
-        let mut max_pen = 0.0f64;
         let a = self.sample_area;
         // Quick reject: the whole pad (with orbit) is farther than its own size.
         let reach = pad.radius + e + 1.0;
         let far = bowl.query_within(&centre, reach).is_none();
-        let mut area_in_contact = 0.0;
         let profile = bowl.profile();
         let frame = CellFrame::new(
             rm,
@@ -505,127 +573,74 @@ impl SanderContact {
             profile.curvature_bound(),
             pad,
         );
-        // Pass 1: the samples that may touch (not far, no proven clearance) are queried
-        // QUERY_LANES at a time; a batch's spare lanes repeat its first point and are
-        // dropped. Each lane depends on its own point only, so a sample's answer is the
-        // same whichever samples share its batch (coherent or not).
-        let mut batch = LaneBatch::EMPTY;
-        for (k, cell) in self.samples.iter().enumerate() {
-            self.points[k] = PadPointState::IDLE;
-            self.queried[k] = None;
-            if far {
-                continue;
-            }
-            let point = frame.point(cell.x, cell.y);
-            // The surface's concave sag over the cell can bring its corners into contact
-            // although the centre's tangent plane clears them.
-            let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
-            let (p_x, band) = (frame.centre + point.arm, cell.reach + sag);
-            if coherent && self.clearance[k].holds(&p_x, band) {
-                continue;
-            }
-            if batch.push(k, p_x, band) {
-                batch.run(bowl, &mut self.queried, &mut self.clearance, coherent);
-            }
-        }
-        batch.run(bowl, &mut self.queried, &mut self.clearance, coherent);
-        // Pass 2: the mechanics of the queried samples, in sample order.
-        for (k, cell) in self.samples.iter().enumerate() {
-            let Some(s) = self.queried[k] else {
-                continue;
-            };
-            let state = &mut self.points[k];
-            let point = frame.point(cell.x, cell.y);
-            let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
-            // The cell's radial axis after the pad's spin, pad frame (shared by its
-            // sub-cells).
-            let radial = frame.spun(cell.radial);
-            let Some(mut c) = cell_response(
-                bowl,
-                &frame,
-                &point,
-                &s,
-                radial,
-                (cell.dr, cell.dt),
-                sag,
-                a,
-            ) else {
-                continue;
-            };
-            let mut surface = s;
-            // Cells the contact front crosses are split in 2×2 sub-cells (one level), so
-            // fronts and edges (the rim's corner) are resolved where they are.
-            if c.fraction < 1.0 && pad.refine_fronts {
-                let local = LocalSurface::at(bowl, &s, cell.reach);
-                // Clear of the tangent plane by more than the local (not the global) sag:
-                // no corner can touch.
-                if let Some(l) = &local
-                    && c.fraction == 0.0
-                    && c.gap > l.sag(cell.reach)
-                {
-                    continue;
+        self.points.fill(PadPointState::IDLE);
+        let mut totals = Totals::ZERO;
+        if !far {
+            // The samples that may touch (no proven clearance) are queried QUERY_LANES
+            // at a time, and their mechanics follow each batch: every sample's contact
+            // is still added in sample order, and a lane's answer depends on its own
+            // point only, so coherent and stand-alone evaluations agree bit for bit
+            // although their batches differ. A last, short batch repeats its first
+            // point in the spare lanes and drops their answers.
+            let mut batch = LaneBatch::EMPTY;
+            let n = self.samples.len();
+            for k in 0..n {
+                let cell = &self.samples[k];
+                let point = frame.point(cell.x, cell.y);
+                // The surface's concave sag over the cell can bring its corners into
+                // contact although the centre's tangent plane clears them.
+                let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
+                let (p_x, band) = (frame.centre + point.arm, cell.reach + sag);
+                if !(coherent && self.clearance[k].holds(&p_x, band)) {
+                    batch.push(k, p_x, band);
                 }
-                let (ur, ut) = cell.radial;
-                let (tr, tt) = (-ut, ur);
-                let sub_reach = 0.5 * cell.reach;
-                let sub_sag = match &local {
-                    Some(l) => l.sag(sub_reach),
-                    None => 0.5 * frame.curvature_bound * sub_reach * sub_reach,
-                };
-                let mut sum = CellResult::ZERO;
-                for (sr, st) in [(-0.25, -0.25), (-0.25, 0.25), (0.25, -0.25), (0.25, 0.25)] {
-                    let (ox, oy) = (
-                        sr * cell.dr * ur + st * cell.dt * tr,
-                        sr * cell.dr * ut + st * cell.dt * tt,
-                    );
-                    let sub_point = frame.point(cell.x + ox, cell.y + oy);
-                    let sample = match &local {
-                        Some(l) => Some(l.sample(
-                            &(frame.centre + sub_point.arm),
-                            &(sub_point.arm - point.arm),
-                        )),
-                        None => {
-                            bowl.query_within(&(frame.centre + sub_point.arm), sub_reach + sub_sag)
+                if batch.used == QUERY_LANES || (k + 1 == n && batch.used > 0) {
+                    let answers = batch.query(bowl);
+                    for (j, answer) in answers.iter().enumerate().take(batch.used) {
+                        let k = batch.index[j];
+                        let s = match *answer {
+                            Ok(s) => {
+                                if coherent {
+                                    self.clearance[k] = Clearance::UNKNOWN;
+                                }
+                                s
+                            }
+                            Err(bound) => {
+                                if coherent {
+                                    self.clearance[k] = Clearance {
+                                        anchor: batch.point[j],
+                                        bound,
+                                    };
+                                }
+                                continue;
+                            }
+                        };
+                        let cell = &self.samples[k];
+                        if let Some((c, surface)) = cell_contact(bowl, pad, &frame, cell, &s, a) {
+                            totals.add(&c, a);
+                            self.points[k] = PadPointState {
+                                surface_point: surface.closest,
+                                pressure: c.pressure,
+                                slide_speed: c.slide_speed,
+                                preston: c.preston,
+                                segment: surface.segment,
+                                profile_r: surface.profile_r,
+                                profile_z: surface.profile_z,
+                            };
                         }
-                    };
-                    let Some(ss) = sample else {
-                        continue;
-                    };
-                    if let Some(sub) = cell_response(
-                        bowl,
-                        &frame,
-                        &sub_point,
-                        &ss,
-                        radial,
-                        (0.5 * cell.dr, 0.5 * cell.dt),
-                        sub_sag,
-                        0.25 * a,
-                    ) && sum.accumulate(&sub)
-                    {
-                        surface = ss;
                     }
+                    batch.used = 0;
                 }
-                if sum.fraction <= 0.0 {
-                    continue;
-                }
-                c = sum;
             }
-            force += c.force_n + c.force_t;
-            moment += c.moment;
-            normal_sum += c.force_n;
-            tangential_sum += c.force_t;
-            area_in_contact += c.fraction * a;
-            max_pen = max_pen.max(c.penetration);
-            *state = PadPointState {
-                surface_point: surface.closest,
-                pressure: c.pressure,
-                slide_speed: c.slide_speed,
-                preston: c.preston,
-                segment: surface.segment,
-                profile_r: surface.profile_r,
-                profile_z: surface.profile_z,
-            };
         }
+        let Totals {
+            force,
+            moment,
+            normal_sum,
+            tangential_sum,
+            area_in_contact,
+            max_pen,
+        } = totals;
         self.wrench = ContactWrench {
             force: wb.transform_vector(&force),
             moment: wb.transform_vector(&moment),

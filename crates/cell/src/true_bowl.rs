@@ -749,8 +749,12 @@ impl BowlSurface for TrueBowl {
         }
         let (sn, cs) = sin_cos_array(&phases);
         let ws = &self.wave_set;
-        std::array::from_fn(|j| {
-            self.clear_of(band[j], d_map[j])?;
+        let mut out = [Err(f64::INFINITY); L];
+        for j in 0..L {
+            if let Err(c) = self.clear_of(band[j], d_map[j]) {
+                out[j] = Err(c);
+                continue;
+            }
             let (mut w_sum, mut w_grad) = (0.0, Vector3::zeros());
             for i in 0..WAVE_COUNT {
                 let q = j * WAVE_COUNT + i;
@@ -762,19 +766,21 @@ impl BowlSurface for TrueBowl {
             let ign = 1.0 / grad.norm();
             let n = grad * ign;
             let d = (d_map[j] - w_sum) * ign;
-            if d >= band[j] {
-                return Err(d);
-            }
             let f = &feet[j];
-            Ok(SurfaceSample {
-                signed_distance: d,
-                normal: n,
-                closest: p[j] - n * d,
-                segment: f.segment,
-                profile_r: f.r,
-                profile_z: f.z,
-            })
-        })
+            out[j] = if d >= band[j] {
+                Err(d)
+            } else {
+                Ok(SurfaceSample {
+                    signed_distance: d,
+                    normal: n,
+                    closest: p[j] - n * d,
+                    segment: f.segment,
+                    profile_r: f.r,
+                    profile_z: f.z,
+                })
+            };
+        }
+        out
     }
 
     /// The true-dimension surface of revolution's Hessian ([`revolution_hessian`]) plus
