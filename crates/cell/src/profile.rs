@@ -449,19 +449,27 @@ impl BowlProfile {
     /// mm, not bit for bit: one more Newton step and the renormalisations round
     /// differently; tested).
     pub fn closest_lanes<const L: usize>(&self, r: &[f64; L], z: &[f64; L]) -> [ProfileFoot; L] {
+        // Every stage is a loop over the lanes on f64 arrays with selects only (flags
+        // and piece codes as f64 too), which the compiler turns into packed arithmetic.
+        const FLAT: f64 = 0.0;
+        const WALL: f64 = 1.0;
+        const RIM_TOP: f64 = 2.0;
+        const OUTER_WALL: f64 = 3.0;
         let (a, rim, depth, outer) = (self.a, self.rim, self.depth, self.outer);
         let (ea, eh) = (self.semi_r, self.depth);
         let (ia, ih) = (self.inv_semi_r, self.inv_depth);
-        // Air or wood (Self::is_air, with the inner height's sqrt done for every lane).
-        let air: [bool; L] = std::array::from_fn(|j| {
+        // Air (+1) or wood (−1): Self::is_air, with the inner height's sqrt in every lane.
+        let mut sign = [0.0; L];
+        for j in 0..L {
             let u = ((r[j] - a) * ia).clamp(0.0, 1.0);
             let inner = if r[j] <= a {
                 0.0
             } else {
                 depth - depth * (1.0 - u * u).max(0.0).sqrt()
             };
-            z[j] > depth || r[j] > outer || (r[j] <= rim && z[j] > inner)
-        });
+            let air = z[j] > depth || r[j] > outer || (r[j] <= rim && z[j] > inner);
+            sign[j] = if air { 1.0 } else { -1.0 };
+        }
         // Wall foot by Newton from the scaled-radial guess (Self::closest_on_wall).
         let mut sn = [0.0; L];
         let mut cn = [0.0; L];
@@ -470,13 +478,11 @@ impl BowlProfile {
             let c0 = ((depth - z[j]) * ih).max(0.0);
             let n2 = s0 * s0 + c0 * c0;
             let inv = 1.0 / n2.sqrt();
-            (sn[j], cn[j]) = if n2 > 1e-300 {
-                (s0 * inv, c0 * inv)
-            } else {
-                (std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2)
-            };
+            let ok = n2 > 1e-300;
+            sn[j] = if ok { s0 * inv } else { std::f64::consts::FRAC_1_SQRT_2 };
+            cn[j] = if ok { c0 * inv } else { std::f64::consts::FRAC_1_SQRT_2 };
         }
-        let mut converged = [false; L];
+        let mut converged = [0.0; L];
         for _ in 0..Self::LANE_NEWTON_STEPS {
             for j in 0..L {
                 let (s, c) = (sn[j], cn[j]);
@@ -502,84 +508,86 @@ impl BowlProfile {
                 // Newton step of 1/√x from 1 restores it to rounding, with no sqrt or
                 // division: 1/√(1 + ε) = 1 − ε/2 + O(ε²).
                 let inv = 1.5 - 0.5 * (ns * ns + nc * nc);
-                let (ns, nc) = if ns < 0.0 {
-                    (0.0, 1.0)
-                } else if nc < 0.0 {
-                    (1.0, 0.0)
-                } else {
-                    (ns * inv, nc * inv)
-                };
-                converged[j] = dt.abs() < 1e-4 || (ns == s && nc == c);
-                sn[j] = ns;
-                cn[j] = nc;
+                let (ns, nc) = (ns * inv, nc * inv);
+                let ns2 = if ns < 0.0 { 0.0 } else if nc < 0.0 { 1.0 } else { ns };
+                let nc2 = if ns < 0.0 { 1.0 } else if nc < 0.0 { 0.0 } else { nc };
+                let pinned = ns2 == s && nc2 == c;
+                converged[j] = if dt.abs() < 1e-4 || pinned { 1.0 } else { 0.0 };
+                sn[j] = ns2;
+                cn[j] = nc2;
             }
         }
-        let mut out = [ProfileFoot {
-            r: 0.0,
-            z: 0.0,
-            normal_r: 0.0,
-            normal_z: 1.0,
-            signed_distance: 0.0,
-            segment: ProfileSegment::Flat,
-        }; L];
+        // The nearest piece (ties as in Self::closest), its foot and normal.
+        let (mut pr, mut pz, mut nr, mut nz, mut seg, mut best_d2) =
+            ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
+        let mut fallback = [0.0; L];
         for j in 0..L {
             let (r, z) = (r[j], z[j]);
             // Flat, z = 0, 0 ≤ r ≤ a.
             let fr = r.min(a);
-            let mut best_d2 = (r - fr) * (r - fr) + z * z;
-            let mut best = (fr, 0.0, 0.0, 1.0, ProfileSegment::Flat);
+            let mut bd2 = (r - fr) * (r - fr) + z * z;
+            let mut b = (fr, 0.0, 0.0, 1.0, FLAT);
+            // The wall: its distance is never below its box's, so taking it only when the
+            // flat is farther than the box and the wall strictly nearer than the flat is
+            // the scalar query's choice. Such a lane needs a converged foot.
             let box_r = (a - r).max(r - rim).max(0.0);
             let box_z = (-z).max(z - depth).max(0.0);
-            let wall_matters = best_d2 > box_r * box_r + box_z * box_z;
-            if wall_matters && !converged[j] {
-                out[j] = self.closest(r, z);
-                continue;
-            }
-            // The wall (its distance is never below the box's, so taking it only when
-            // strictly nearer than the flat is the scalar query's choice).
+            let wall_matters = bd2 > box_r * box_r + box_z * box_z;
+            fallback[j] = if wall_matters && converged[j] == 0.0 { 1.0 } else { 0.0 };
             let (s, c) = (sn[j], cn[j]);
             let (wr, wz) = (a + ea * s, depth - eh * c);
             let (gr, gz) = (-s * ia, c * ih);
             let inv = 1.0 / (gr * gr + gz * gz).sqrt();
             let d2 = (r - wr) * (r - wr) + (z - wz) * (z - wz);
-            if wall_matters && d2 < best_d2 {
-                best_d2 = d2;
-                best = (wr, wz, gr * inv, gz * inv, ProfileSegment::Wall);
+            if wall_matters && d2 < bd2 {
+                bd2 = d2;
+                b = (wr, wz, gr * inv, gz * inv, WALL);
             }
             // Rim top z = H, R ≤ r ≤ R + w.
             let tr = r.clamp(rim, outer);
             let d2 = (r - tr) * (r - tr) + (z - depth) * (z - depth);
-            if d2 < best_d2 {
-                best_d2 = d2;
-                best = (tr, depth, 0.0, 1.0, ProfileSegment::RimTop);
+            if d2 < bd2 {
+                bd2 = d2;
+                b = (tr, depth, 0.0, 1.0, RIM_TOP);
             }
             // Outer wall r = R + w, z ≤ H.
             let oz = z.min(depth);
             let d2 = (r - outer) * (r - outer) + (z - oz) * (z - oz);
-            if d2 < best_d2 {
-                best_d2 = d2;
-                best = (outer, oz, 1.0, 0.0, ProfileSegment::OuterWall);
+            if d2 < bd2 {
+                bd2 = d2;
+                b = (outer, oz, 1.0, 0.0, OUTER_WALL);
             }
-            let d = best_d2.sqrt();
-            let (pr, pz, mut nr, mut nz, segment) = best;
-            // Off the piece's interior (at a corner) the normal is the direction to the point.
-            let sign = if air[j] { 1.0 } else { -1.0 };
-            let id = 1.0 / d;
-            let (dr, dz) = ((r - pr) * id, (z - pz) * id);
-            if d > 1e-9 && (dr * nr + dz * nz) * sign < 1.0 - 1e-9 {
-                nr = sign * dr;
-                nz = sign * dz;
-            }
-            out[j] = ProfileFoot {
-                r: pr,
-                z: pz,
-                normal_r: nr,
-                normal_z: nz,
-                signed_distance: sign * d,
-                segment,
-            };
+            (pr[j], pz[j], nr[j], nz[j], seg[j], best_d2[j]) = (b.0, b.1, b.2, b.3, b.4, bd2);
         }
-        out
+        // Off the piece's interior (at a corner) the normal is the direction to the point.
+        let mut dist = [0.0; L];
+        for j in 0..L {
+            let d = best_d2[j].sqrt();
+            let id = 1.0 / d;
+            let (dr, dz) = ((r[j] - pr[j]) * id, (z[j] - pz[j]) * id);
+            let flip = d > 1e-9 && (dr * nr[j] + dz * nz[j]) * sign[j] < 1.0 - 1e-9;
+            nr[j] = if flip { sign[j] * dr } else { nr[j] };
+            nz[j] = if flip { sign[j] * dz } else { nz[j] };
+            dist[j] = sign[j] * d;
+        }
+        std::array::from_fn(|j| {
+            if fallback[j] != 0.0 {
+                return self.closest(r[j], z[j]);
+            }
+            ProfileFoot {
+                r: pr[j],
+                z: pz[j],
+                normal_r: nr[j],
+                normal_z: nz[j],
+                signed_distance: dist[j],
+                segment: match seg[j] {
+                    FLAT => ProfileSegment::Flat,
+                    WALL => ProfileSegment::Wall,
+                    RIM_TOP => ProfileSegment::RimTop,
+                    _ => ProfileSegment::OuterWall,
+                },
+            }
+        })
     }
 
     /// Newton steps [`Self::closest_lanes`] takes on the wall: from the scaled-radial
