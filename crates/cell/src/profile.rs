@@ -570,24 +570,34 @@ impl BowlProfile {
             nz[j] = if flip { sign[j] * dz } else { nz[j] };
             dist[j] = sign[j] * d;
         }
-        std::array::from_fn(|j| {
-            if fallback[j] != 0.0 {
-                return self.closest(r[j], z[j]);
-            }
-            ProfileFoot {
-                r: pr[j],
-                z: pz[j],
-                normal_r: nr[j],
-                normal_z: nz[j],
-                signed_distance: dist[j],
-                segment: match seg[j] {
-                    FLAT => ProfileSegment::Flat,
-                    WALL => ProfileSegment::Wall,
-                    RIM_TOP => ProfileSegment::RimTop,
-                    _ => ProfileSegment::OuterWall,
-                },
-            }
-        })
+        let mut out = [ProfileFoot {
+            r: 0.0,
+            z: 0.0,
+            normal_r: 0.0,
+            normal_z: 1.0,
+            signed_distance: 0.0,
+            segment: ProfileSegment::Flat,
+        }; L];
+        for j in 0..L {
+            out[j] = if fallback[j] != 0.0 {
+                self.closest(r[j], z[j])
+            } else {
+                ProfileFoot {
+                    r: pr[j],
+                    z: pz[j],
+                    normal_r: nr[j],
+                    normal_z: nz[j],
+                    signed_distance: dist[j],
+                    segment: match seg[j] {
+                        FLAT => ProfileSegment::Flat,
+                        WALL => ProfileSegment::Wall,
+                        RIM_TOP => ProfileSegment::RimTop,
+                        _ => ProfileSegment::OuterWall,
+                    },
+                }
+            };
+        }
+        out
     }
 
     /// Newton steps [`Self::closest_lanes`] takes on the wall: from the scaled-radial

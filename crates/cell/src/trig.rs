@@ -101,17 +101,16 @@ pub(crate) fn sin_cos(u: f64) -> (f64, f64) {
 /// the compiler can interleave or vectorise them), bit-identical to it element by element.
 #[inline(always)]
 pub(crate) fn sin_cos_array<const M: usize>(u: &[f64; M]) -> ([f64; M], [f64; M]) {
-    let k: [f64; M] = std::array::from_fn(|j| (u[j] * INV_STEP + ROUND_MAGIC) - ROUND_MAGIC);
-    let r: [f64; M] = std::array::from_fn(|j| (u[j] - k[j] * STEP_HI) - k[j] * STEP_LO);
-    let t: [(f64, f64); M] = std::array::from_fn(|j| TABLE[(k[j] as i64 as usize) & (N - 1)]);
     let mut s = [0.0; M];
     let mut c = [0.0; M];
     for j in 0..M {
-        let (r, r2) = (r[j], r[j] * r[j]);
+        let k = (u[j] * INV_STEP + ROUND_MAGIC) - ROUND_MAGIC;
+        let r = (u[j] - k * STEP_HI) - k * STEP_LO;
+        let (s0, c0) = TABLE[(k as i64 as usize) & (N - 1)];
+        let r2 = r * r;
         let sr =
             r * (1.0 - r2 * (1.0 / 6.0) * (1.0 - r2 * (1.0 / 20.0) * (1.0 - r2 * (1.0 / 42.0))));
         let cr = 1.0 - r2 * 0.5 * (1.0 - r2 * (1.0 / 12.0) * (1.0 - r2 * (1.0 / 30.0)));
-        let (s0, c0) = t[j];
         s[j] = s0 * cr + c0 * sr;
         c[j] = c0 * cr - s0 * sr;
     }

@@ -237,9 +237,11 @@ impl WaveSet {
     /// The phases `k_j·x + ψ_j` at `x` (bowl frame, mm), rad.
     #[inline(always)]
     fn phases(&self, x: &Point3<f64>) -> [f64; WAVE_COUNT] {
-        std::array::from_fn(|j| {
-            self.k[0][j] * x.x + self.k[1][j] * x.y + self.k[2][j] * x.z + self.phase[j]
-        })
+        let mut ph = [0.0; WAVE_COUNT];
+        for (j, ph) in ph.iter_mut().enumerate() {
+            *ph = self.k[0][j] * x.x + self.k[1][j] * x.y + self.k[2][j] * x.z + self.phase[j];
+        }
+        ph
     }
 }
 
@@ -697,7 +699,10 @@ impl BowlSurface for TrueBowl {
         let (mut c1, mut s1, mut rho) = ([0.0; L], [0.0; L], [0.0; L]);
         let (mut sum, mut dsum, mut w, mut dw, mut inv_scale) =
             ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
-        let z: [f64; L] = std::array::from_fn(|j| p[j].z);
+        let mut z = [0.0; L];
+        for j in 0..L {
+            z[j] = p[j].z;
+        }
         for j in 0..L {
             let (x, y) = (p[j].x, p[j].y);
             let r = (x * x + y * y).sqrt();
