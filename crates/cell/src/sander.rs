@@ -318,7 +318,9 @@ impl Clearance {
     /// surface, about the out-of-round's 2 % of d beyond).
     #[inline]
     fn holds(&self, p: &Point3<f64>, band: f64) -> bool {
-        self.bound * 0.95 - 0.5 - (p - self.anchor).norm() > band
+        // |p − anchor| < slack, squared (no sqrt per skipped sample per step).
+        let slack = self.bound * 0.95 - 0.5 - band;
+        slack > 0.0 && (p - self.anchor).norm_squared() < slack * slack
     }
 }
 
@@ -551,12 +553,13 @@ impl SanderContact {
         // Orbit and spin.
         let omega = orbit.angular_rate();
         let phase = omega * tool.time + orbit.phase;
-        let (sp, cp) = phase.sin_cos();
+        // arm's pair (an ulp of libm's, without its two calls) for the orbit and spin.
+        let (sp, cp) = arm::math::sin_cos(phase);
         let e = 0.5 * orbit.orbit_diameter;
         let ecc = Vector3::new(e * cp, e * sp, 0.0);
         let v_orbit = Vector3::new(-e * omega * sp, e * omega * cp, 0.0);
         let spin_rate = orbit.pad_spin_ratio * omega;
-        let (ss, cs) = (spin_rate * tool.time).sin_cos();
+        let (ss, cs) = arm::math::sin_cos(spin_rate * tool.time);
 
         let n_total = self.samples.len();
         let a = self.sample_area;
@@ -573,7 +576,13 @@ impl SanderContact {
             profile.curvature_bound(),
             pad,
         );
-        self.points.fill(PadPointState::IDLE);
+        // Only states left by a contact need resetting: a contact state always has a
+        // positive pressure, an idle one none (cheaper than rewriting all of them).
+        for state in self.points.iter_mut() {
+            if state.pressure != 0.0 {
+                *state = PadPointState::IDLE;
+            }
+        }
         let mut totals = Totals::ZERO;
         if !far {
             // The samples that may touch (no proven clearance) are queried QUERY_LANES
@@ -875,12 +884,15 @@ fn cell_response<S: BowlSurface + ?Sized>(
     let g_r = nx * cr + ny * sr;
     let g_t = -nx * sr + ny * cr;
     let (wr, wt) = (g_r * dr, g_t * dt);
-    let w = 0.5 * (wr * wr + wt * wt).sqrt();
+    let w2 = 0.25 * (wr * wr + wt * wt);
     // Mean positive penetration and contact fraction of the cell for a linear
     // penetration field spread uniformly over ±w. A cell whose linear field clears the
     // surface can still touch at its corners by the sag: it is reported with no force
-    // (fraction 0), so a refinement can look closer.
-    let (mean_pen, frac) = if pen >= w {
+    // (fraction 0), so a refinement can look closer. A fully pressed cell (pen ≥ w,
+    // decided on squares) needs no w itself.
+    let full = pen >= 0.0 && pen * pen >= w2;
+    let w = if full { 0.0 } else { w2.sqrt() };
+    let (mean_pen, frac) = if full {
         (pen, 1.0)
     } else if pen <= -w {
         if pen + w + sag > 0.0 {
