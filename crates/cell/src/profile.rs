@@ -480,8 +480,16 @@ impl BowlProfile {
             let n2 = s0 * s0 + c0 * c0;
             let inv = 1.0 / n2.sqrt();
             let ok = n2 > 1e-300;
-            sn[j] = if ok { s0 * inv } else { std::f64::consts::FRAC_1_SQRT_2 };
-            cn[j] = if ok { c0 * inv } else { std::f64::consts::FRAC_1_SQRT_2 };
+            sn[j] = if ok {
+                s0 * inv
+            } else {
+                std::f64::consts::FRAC_1_SQRT_2
+            };
+            cn[j] = if ok {
+                c0 * inv
+            } else {
+                std::f64::consts::FRAC_1_SQRT_2
+            };
         }
         let mut converged = [0.0; L];
         for _ in 0..Self::LANE_NEWTON_STEPS {
@@ -502,16 +510,27 @@ impl BowlProfile {
                         - dt2
                             * (1.0 / 6.0)
                             * (1.0 - dt2 * (1.0 / 20.0) * (1.0 - dt2 * (1.0 / 42.0))));
-                let cd =
-                    1.0 - dt2 * 0.5 * (1.0 - dt2 * (1.0 / 12.0) * (1.0 - dt2 * (1.0 / 30.0)));
+                let cd = 1.0 - dt2 * 0.5 * (1.0 - dt2 * (1.0 / 12.0) * (1.0 - dt2 * (1.0 / 30.0)));
                 let (ns, nc) = (s * cd + c * sd, c * cd - s * sd);
                 // The series rotation keeps |(s, c)| = 1 within ~1e-8 (|dt| ≤ 0.5); one
                 // Newton step of 1/√x from 1 restores it to rounding, with no sqrt or
                 // division: 1/√(1 + ε) = 1 − ε/2 + O(ε²).
                 let inv = 1.5 - 0.5 * (ns * ns + nc * nc);
                 let (ns, nc) = (ns * inv, nc * inv);
-                let ns2 = if ns < 0.0 { 0.0 } else if nc < 0.0 { 1.0 } else { ns };
-                let nc2 = if ns < 0.0 { 1.0 } else if nc < 0.0 { 0.0 } else { nc };
+                let ns2 = if ns < 0.0 {
+                    0.0
+                } else if nc < 0.0 {
+                    1.0
+                } else {
+                    ns
+                };
+                let nc2 = if ns < 0.0 {
+                    1.0
+                } else if nc < 0.0 {
+                    0.0
+                } else {
+                    nc
+                };
                 let pinned = ns2 == s && nc2 == c;
                 converged[j] = if dt.abs() < 1e-4 || pinned { 1.0 } else { 0.0 };
                 sn[j] = ns2;
@@ -534,7 +553,11 @@ impl BowlProfile {
             let box_r = (a - r).max(r - rim).max(0.0);
             let box_z = (-z).max(z - depth).max(0.0);
             let wall_matters = bd2 > box_r * box_r + box_z * box_z;
-            fallback[j] = if wall_matters && converged[j] == 0.0 { 1.0 } else { 0.0 };
+            fallback[j] = if wall_matters && converged[j] == 0.0 {
+                1.0
+            } else {
+                0.0
+            };
             let (s, c) = (sn[j], cn[j]);
             let (wr, wz) = (a + ea * s, depth - eh * c);
             let (gr, gz) = (-s * ia, c * ih);
@@ -738,7 +761,10 @@ mod tests {
             }
         }
         eprintln!("worst lane differences (distance, foot, normal) {worst:?}");
-        assert!(worst[0] < 1e-12 && worst[1] < 1e-6 && worst[2] < 1e-8, "{worst:?}");
+        assert!(
+            worst[0] < 1e-12 && worst[1] < 1e-6 && worst[2] < 1e-8,
+            "{worst:?}"
+        );
     }
 
     proptest! {

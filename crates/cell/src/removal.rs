@@ -422,6 +422,10 @@ impl RemovalAccumulator {
     pub fn add(&mut self, sander: &SanderContact, dt: f64) {
         let a = sander.sample_area();
         for (acc, p) in self.pending.iter_mut().zip(sander.points()) {
+            // Most steps leave part of the pad off the wood; its points remove nothing.
+            if p.pressure.is_nan() || p.pressure <= 0.0 {
+                continue;
+            }
             let flat = match p.segment {
                 ProfileSegment::Flat => true,
                 ProfileSegment::Wall => false,

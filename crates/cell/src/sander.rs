@@ -344,7 +344,11 @@ impl LaneBatch {
     /// be full.
     #[inline]
     fn push(&mut self, k: usize, p: Point3<f64>, band: f64) {
-        (self.index[self.used], self.point[self.used], self.band[self.used]) = (k, p, band);
+        (
+            self.index[self.used],
+            self.point[self.used],
+            self.band[self.used],
+        ) = (k, p, band);
         self.used += 1;
     }
 

@@ -143,7 +143,10 @@ mod tests {
                 }
             }
         }
-        eprintln!("worst |Δ| {:e} (±200 rad), {:e} (±20 000 rad)", worst.0, worst.1);
+        eprintln!(
+            "worst |Δ| {:e} (±200 rad), {:e} (±20 000 rad)",
+            worst.0, worst.1
+        );
         assert!(worst.0 <= 4e-16 && worst.1 <= 2e-15, "{worst:?}");
         for (i, (s, c)) in TABLE.iter().enumerate() {
             // 2πi/N = a + δ: δ the rounding of TAU·i/N (exact by FMA) and 2π's tail.
@@ -151,7 +154,12 @@ mod tests {
             let a = TAU * f;
             let d = TAU.mul_add(f, -a) + TAU_TAIL * f;
             let (es, ec) = (a.sin() + a.cos() * d, a.cos() - a.sin() * d);
-            assert!((s - es).abs() <= 2.3e-16 && (c - ec).abs() <= 2.3e-16, "{i} {:e} {:e}", s - es, c - ec);
+            assert!(
+                (s - es).abs() <= 2.3e-16 && (c - ec).abs() <= 2.3e-16,
+                "{i} {:e} {:e}",
+                s - es,
+                c - ec
+            );
         }
         assert_eq!(STEP_HI.to_bits() & ((1 << 20) - 1), 0);
         let h = TAU / N as f64;

@@ -53,8 +53,8 @@ use crate::bowl::{BowlSurface, QUERY_LANES, SurfaceSample, revolution_hessian};
 use crate::error::{CellError, finite, in_range, non_negative};
 use crate::profile::{BowlDimensions, BowlProfile, ProfileFoot};
 use crate::rng::SplitMix64;
-use crate::wood::{WoodGrain, WoodProperties};
 use crate::trig::sin_cos_array;
+use crate::wood::{WoodGrain, WoodProperties};
 
 /// Number of plane waves in the waviness texture.
 pub const WAVE_COUNT: usize = 4;
@@ -707,7 +707,11 @@ impl BowlSurface for TrueBowl {
             let (x, y) = (p[j].x, p[j].y);
             let r = (x * x + y * y).sqrt();
             let ir = 1.0 / r;
-            let (c, s) = if r > 1e-12 { (x * ir, y * ir) } else { (1.0, 0.0) };
+            let (c, s) = if r > 1e-12 {
+                (x * ir, y * ir)
+            } else {
+                (1.0, 0.0)
+            };
             let (mut ck, mut sk) = (c, s);
             let (mut su, mut ds) = (0.0, 0.0);
             for i in 0..3 {
@@ -740,11 +744,7 @@ impl BowlSurface for TrueBowl {
             let g_r = nr * is;
             let g_t = -nr * w[j] * dsum[j] * is * is;
             let g_z = nz - nr * rho[j] * dw[j] * sum[j] * is;
-            let g_map = Vector3::new(
-                g_r * c1[j] - g_t * s1[j],
-                g_r * s1[j] + g_t * c1[j],
-                g_z,
-            );
+            let g_map = Vector3::new(g_r * c1[j] - g_t * s1[j], g_r * s1[j] + g_t * c1[j], g_z);
             let inv_gm = 1.0 / g_map.norm();
             n_map[j] = g_map * inv_gm;
             d_map[j] = feet[j].signed_distance * inv_gm;
@@ -1027,7 +1027,8 @@ mod tests {
                     let th = rng.uniform(-3.2, 3.2);
                     let (r, z) = match rng.next_f64() {
                         u if u < 0.5 => {
-                            let (r0, z0) = prof.wall_point(rng.uniform(0.0, 1.5708));
+                            let (r0, z0) =
+                                prof.wall_point(rng.uniform(0.0, std::f64::consts::FRAC_PI_2));
                             let f = prof.closest(r0, z0);
                             let off = rng.uniform(-8.0, 10.0);
                             (r0 + off * f.normal_r, z0 + off * f.normal_z)
@@ -1061,7 +1062,10 @@ mod tests {
                     other[QUERY_LANES - 1 - j] = pts[j];
                     let mut ob = [2.0; QUERY_LANES];
                     ob[QUERY_LANES - 1 - j] = bands[j];
-                    assert_eq!(b.query_or_clearance_lanes(&other, &ob)[QUERY_LANES - 1 - j], lanes[j]);
+                    assert_eq!(
+                        b.query_or_clearance_lanes(&other, &ob)[QUERY_LANES - 1 - j],
+                        lanes[j]
+                    );
                 }
             }
         }
