@@ -611,7 +611,7 @@ impl SanderContact {
                     let answers = batch.query(bowl);
                     for (j, answer) in answers.iter().enumerate().take(batch.used) {
                         let k = batch.index[j];
-                        let s = match *answer {
+                        let s = match answer {
                             Ok(s) => {
                                 if coherent {
                                     self.clearance[k] = Clearance::UNKNOWN;
@@ -622,14 +622,14 @@ impl SanderContact {
                                 if coherent {
                                     self.clearance[k] = Clearance {
                                         anchor: batch.point[j],
-                                        bound,
+                                        bound: *bound,
                                     };
                                 }
                                 continue;
                             }
                         };
                         let cell = &self.samples[k];
-                        if let Some((c, surface)) = cell_contact(bowl, pad, &frame, cell, &s, a) {
+                        if let Some((c, surface)) = cell_contact(bowl, pad, &frame, cell, s, a) {
                             totals.add(&c, a);
                             self.points[k] = PadPointState {
                                 surface_point: surface.closest,
