@@ -20,27 +20,32 @@
 //! work allocates nothing (tested with a counting allocator).
 
 //! # Performance (criterion, `cargo bench -p sim --bench physics -- --warm-up-time 1
-//! --measurement-time 3`, quiet 2-core machine, 2026-12-15 05:40 UTC; the session-2
-//! code in the same sitting in brackets)
+//! --measurement-time 3`, shared 2-core machine, 2026-12-15 07:18 UTC, load ≈ 1; the
+//! code before the contact-perf work in the same sitting in brackets)
 //!
 //! | what | time |
 //! | --- | --- |
-//! | physics step, arm + sensor, no bowl | 1.7 µs (1.8) |
-//! | physics step, pad flat on the bottom, all 64 cells pressed, 0.25 ms step | 21 µs (22.5) |
-//! | physics step, pad tilted 10° on the wall, half of it pressed | 35 µs (48) |
-//! | — of which one true-bowl query (of 64 a step) | 0.21 µs |
-//! | — of which the implicit plant step | 0.9 µs |
-//! | one simulated second on the wall, 0.4 ms step | 104 ms (120) |
-//! | `bowlsand run` (55 s, 0.4 ms step) | 1.7 s, 33× real time (session 2: 2.5 s at 0.5 ms) |
+//! | physics step, arm + sensor, no bowl | 1.7 µs quiet (unchanged) |
+//! | physics step, pad flat on the bottom, all 64 cells pressed, 0.25 ms step | 14.7 µs (22.1) |
+//! | physics step, pad tilted 10° on the wall, half of it pressed | 17.9 µs (36.6) |
+//! | — of which the 16 four-lane true-bowl queries (64 samples) | ≈ 6.5 µs |
+//! | — of which pressure, friction, moments, 2×2 refinement of ≈ 14 cells | ≈ 7 µs |
+//! | — of which plant, kinematics, sensor, removal | ≈ 4 µs |
+//! | one simulated second on the wall, 0.4 ms step | 56 ms (97) |
+//! | `bowlsand run` (55 s, 0.4 ms step) | ≈ 1.0 s loop, ≈ 50× real time (1.55 s, 35×) |
 //!
 //! In contact the `cell` crate's per-pad-sample work dominates: one exact true-bowl
 //! query per pressed or nearly pressed sample (profile foot, out-of-round map, four
-//! waviness waves) and its pressure, friction and moment. Refined sub-cells come from a
-//! second-order model instead of four more queries, samples with a proven clearance
-//! are not queried again (`cell::sander::SanderContact::evaluate_coherent`), and the
-//! removal map is fed every 10 ms from an accumulator. The 4 µs / 100× targets of
-//! issue 4 need the remaining per-sample cost (≈ 300–500 ns) to fall about tenfold:
-//! batched (SIMD) queries or a per-sample cache across steps would be the next steps.
+//! waviness waves), taken four samples at a time
+//! (`cell::BowlSurface::query_or_clearance_lanes`: straight-line lane loops whose
+//! square roots and divisions overlap; the waves' sines from a table), and its
+//! pressure, friction and moment. Refined sub-cells come from a second-order model
+//! instead of four more queries, samples with a proven clearance are not queried again
+//! (`cell::sander::SanderContact::evaluate_coherent`), and the removal map is fed every
+//! 10 ms from an accumulator. The 4 µs target needs the per-sample cost (≈ 105 ns of
+//! query, ≈ 65 ns of mechanics per cell or sub-cell) to fall another fourfold; the 100×
+//! target also needs the run's out-of-contact work (plant, controller, log: ≈ 0.4 s of
+//! the run's ≈ 1 s) to shrink.
 
 #![warn(missing_docs)]
 
