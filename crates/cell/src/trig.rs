@@ -85,7 +85,6 @@ const fn build_table() -> [(f64, f64); N] {
 /// `(sin u, cos u)`, `u` in rad: within a few 1e-16 of libm for |u| up to thousands of
 /// rad (see the module docs). Never panics; a non-finite `u` gives NaN.
 #[inline(always)]
-#[cfg(test)]
 pub(crate) fn sin_cos(u: f64) -> (f64, f64) {
     let k = (u * INV_STEP + ROUND_MAGIC) - ROUND_MAGIC;
     let r = (u - k * STEP_HI) - k * STEP_LO;
@@ -97,22 +96,14 @@ pub(crate) fn sin_cos(u: f64) -> (f64, f64) {
     (s0 * cr + c0 * sr, c0 * cr - s0 * sr)
 }
 
-/// [`sin_cos`] of each element (a few waves at once: written as loops over the array so
-/// the compiler can interleave or vectorise them), bit-identical to it element by element.
+/// [`sin_cos`] of each element: a few waves at once, as one loop the compiler can
+/// interleave or vectorise.
 #[inline(always)]
 pub(crate) fn sin_cos_array<const M: usize>(u: &[f64; M]) -> ([f64; M], [f64; M]) {
     let mut s = [0.0; M];
     let mut c = [0.0; M];
     for j in 0..M {
-        let k = (u[j] * INV_STEP + ROUND_MAGIC) - ROUND_MAGIC;
-        let r = (u[j] - k * STEP_HI) - k * STEP_LO;
-        let (s0, c0) = TABLE[(k as i64 as usize) & (N - 1)];
-        let r2 = r * r;
-        let sr =
-            r * (1.0 - r2 * (1.0 / 6.0) * (1.0 - r2 * (1.0 / 20.0) * (1.0 - r2 * (1.0 / 42.0))));
-        let cr = 1.0 - r2 * 0.5 * (1.0 - r2 * (1.0 / 12.0) * (1.0 - r2 * (1.0 / 30.0)));
-        s[j] = s0 * cr + c0 * sr;
-        c[j] = c0 * cr - s0 * sr;
+        (s[j], c[j]) = sin_cos(u[j]);
     }
     (s, c)
 }
