@@ -295,6 +295,8 @@ pub struct SanderContact {
     /// Per sample: the bowl-frame point of its last out-of-reach query and the
     /// clearance proven there (see [`SanderContact::evaluate_coherent`]).
     clearance: Vec<Clearance>,
+    /// The same for the pad centre's quick reject (the whole pad out of reach).
+    centre_clearance: Clearance,
     wrench: ContactWrench,
 }
 
@@ -483,6 +485,7 @@ impl SanderContact {
             sample_area,
             points,
             clearance,
+            centre_clearance: Clearance::UNKNOWN,
             wrench: ContactWrench::NONE,
         })
     }
@@ -521,6 +524,7 @@ impl SanderContact {
         tool: &ToolState,
     ) -> &ContactWrench {
         self.clearance.fill(Clearance::UNKNOWN);
+        self.centre_clearance = Clearance::UNKNOWN;
         self.evaluate_with(bowl, tool, false)
     }
 
@@ -569,7 +573,25 @@ impl SanderContact {
         let a = self.sample_area;
         // Quick reject: the whole pad (with orbit) is farther than its own size.
         let reach = pad.radius + e + 1.0;
-        let far = bowl.query_within(&centre, reach).is_none();
+        // Coherent evaluations keep the clearance the centre's query proved, as the
+        // samples do theirs (a pad hovering near the bowl skips the query too).
+        let far = if coherent && self.centre_clearance.holds(&centre, reach) {
+            true
+        } else {
+            match bowl.query_or_clearance(&centre, reach) {
+                Ok(_) => {
+                    self.centre_clearance = Clearance::UNKNOWN;
+                    false
+                }
+                Err(bound) => {
+                    self.centre_clearance = Clearance {
+                        anchor: centre,
+                        bound,
+                    };
+                    true
+                }
+            }
+        };
         let profile = bowl.profile();
         let frame = CellFrame::new(
             rm,
