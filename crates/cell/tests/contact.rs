@@ -522,3 +522,46 @@ fn coherent_evaluation_equals_the_stand_alone_one() {
         "the pass must be in contact most of the time"
     );
 }
+
+/// `evaluate_coherent` equals `evaluate` bit for bit also when the whole pad leaves and
+/// re-enters reach: a pad bobbing 0.5–90 mm off the wall (its centre's quick-reject
+/// clearance kept, and the samples' clearances) and back into contact, with the orbit
+/// running. Checks that a kept clearance never skips an evaluation that touches.
+#[test]
+fn coherent_evaluation_equals_the_stand_alone_one_when_the_pad_leaves() {
+    let bowl = TrueBowl::generate(
+        BowlDimensions::NOMINAL,
+        Pose::translation(500.0, 0.0, 0.0),
+        &TrueBowlVariation::default(),
+        8,
+    )
+    .unwrap();
+    let mut coherent = SanderContact::new(SanderModel::default()).unwrap();
+    let mut fresh = SanderContact::new(SanderModel::default()).unwrap();
+    let h = 5e-4;
+    let (mut touching, mut far) = (0, 0);
+    for k in 0..6000 {
+        let t = k as f64 * h;
+        let (closest, normal) =
+            to_world(&bowl, &bowl.closest_point(&Point3::new(140.0, 0.0, 60.0)));
+        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 20f64.to_radians());
+        let dir = tilt * -normal;
+        // Off the wall by 45·(1 − cos) − 0.5 mm: from 0.5 mm pressed out to ≈ 90 mm, 1 Hz.
+        let off = 45.0 * (1.0 - (std::f64::consts::TAU * t).cos()) - 0.5;
+        let tool = ToolState {
+            linear_velocity: -dir
+                * (45.0 * std::f64::consts::TAU * (std::f64::consts::TAU * t).sin()),
+            ..ToolState::at_rest(pose(closest - dir * off, dir), t)
+        };
+        let c = *coherent.evaluate_coherent(&bowl, &tool);
+        let f = *fresh.evaluate(&bowl, &tool);
+        assert_eq!(c, f, "step {k}");
+        assert_eq!(coherent.points(), fresh.points(), "step {k}");
+        touching += usize::from(f.normal_force > 0.0);
+        far += usize::from(off > 45.0);
+    }
+    assert!(
+        touching > 300 && far > 2000,
+        "touching {touching}, far {far}"
+    );
+}
