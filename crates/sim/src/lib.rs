@@ -32,7 +32,7 @@
 //! | — of which pressure, friction, moments, 2×2 refinement of ≈ 14 cells | ≈ 7 µs |
 //! | — of which plant, kinematics, sensor, removal | ≈ 4 µs |
 //! | one simulated second on the wall, 0.4 ms step | 56 ms (97) |
-//! | `bowlsand run` (55 s, 0.4 ms step) | ≈ 1.0 s loop, ≈ 50× real time (1.55 s, 35×) |
+//! | `bowlsand run` (55 s, 0.4 ms step) | ≈ 1.0 s loop, ≈ 50× real time (1.55 s, 35×); 7.3 G instructions (8.4 G) |
 //!
 //! In contact the `cell` crate's per-pad-sample work dominates: one exact true-bowl
 //! query per pressed or nearly pressed sample (profile foot, out-of-round map, four
