@@ -34,6 +34,9 @@ pub struct SurfaceSample {
     pub profile_z: f64,
 }
 
+/// Number of points [`BowlSurface::query_or_clearance_lanes`] answers at once.
+pub const QUERY_LANES: usize = 4;
+
 /// A bowl's surface, queried in its own frame.
 pub trait BowlSurface {
     /// Signed distance, normal and closest point at `p` (bowl frame, mm). The fast query
@@ -60,6 +63,20 @@ pub trait BowlSurface {
         } else {
             Err(s.signed_distance)
         }
+    }
+
+    /// [`Self::query_or_clearance`] of [`QUERY_LANES`] points at once: `p[j]` with band
+    /// `band[j]`. An implementation may answer them together (the true bowl does, so
+    /// that the lanes' dependency chains overlap); each lane must then be as accurate as
+    /// the single query (not necessarily bit for bit) and depend on its own point and
+    /// band only. The default asks one by one.
+    #[inline]
+    fn query_or_clearance_lanes(
+        &self,
+        p: &[Point3<f64>; QUERY_LANES],
+        band: &[f64; QUERY_LANES],
+    ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
+        std::array::from_fn(|j| self.query_or_clearance(&p[j], band[j]))
     }
 
     /// Hessian of the query's signed distance at the sample `s` (bowl frame, 1/mm), for
@@ -115,14 +132,20 @@ pub fn revolution_hessian(
     match s.segment {
         ProfileSegment::Flat if a - r > reach => Some(Matrix3::zeros()),
         ProfileSegment::Wall => {
-            let rc = s.closest.x.hypot(s.closest.y);
-            if rc <= reach || (r - a).hypot(z) <= reach || (rim - r).hypot(h - z) <= reach {
+            // Squared distances, not `hypot`: this runs per refined pad cell per step,
+            // and libm's overflow-safe hypot costs more than the rest of the Hessian.
+            let r2 = reach * reach;
+            let rc2 = s.closest.x * s.closest.x + s.closest.y * s.closest.y;
+            let (da, dr) = ((r - a, z), (rim - r, h - z));
+            if rc2 <= r2 || da.0 * da.0 + da.1 * da.1 <= r2 || dr.0 * dr.0 + dr.1 * dr.1 <= r2 {
                 return None;
             }
-            let t_h = Vector3::new(-s.closest.y / rc, s.closest.x / rc, 0.0);
+            let rc = rc2.sqrt();
+            let irc = 1.0 / rc;
+            let t_h = Vector3::new(-s.closest.y * irc, s.closest.x * irc, 0.0);
             let t_m = s.normal.cross(&t_h);
-            let n_r = (s.normal.x * s.closest.x + s.normal.y * s.closest.y) / rc;
-            let (k_m, k_h) = (profile.wall_curvature(r, z), -n_r / rc);
+            let n_r = (s.normal.x * s.closest.x + s.normal.y * s.closest.y) * irc;
+            let (k_m, k_h) = (profile.wall_curvature(r, z), -n_r * irc);
             Some(-(t_m * t_m.transpose() * k_m + t_h * t_h.transpose() * k_h))
         }
         _ => None,

@@ -45,7 +45,7 @@
 use arm::Pose;
 use nalgebra::{Point3, Vector3};
 
-use crate::bowl::{BowlSurface, SurfaceSample};
+use crate::bowl::{BowlSurface, QUERY_LANES, SurfaceSample};
 use crate::error::{CellError, in_range, non_negative, positive};
 use crate::profile::ProfileSegment;
 
@@ -295,6 +295,8 @@ pub struct SanderContact {
     /// Per sample: the bowl-frame point of its last out-of-reach query and the
     /// clearance proven there (see [`SanderContact::evaluate_coherent`]).
     clearance: Vec<Clearance>,
+    /// The same for the pad centre's quick reject (the whole pad out of reach).
+    centre_clearance: Clearance,
     wrench: ContactWrench,
 }
 
@@ -318,8 +320,156 @@ impl Clearance {
     /// surface, about the out-of-round's 2 % of d beyond).
     #[inline]
     fn holds(&self, p: &Point3<f64>, band: f64) -> bool {
-        self.bound * 0.95 - 0.5 - (p - self.anchor).norm() > band
+        // |p − anchor| < slack, squared (no sqrt per skipped sample per step).
+        let slack = self.bound * 0.95 - 0.5 - band;
+        slack > 0.0 && (p - self.anchor).norm_squared() < slack * slack
     }
+}
+
+/// Up to [`QUERY_LANES`] pad samples waiting for one lane-wise query.
+struct LaneBatch {
+    index: [usize; QUERY_LANES],
+    point: [Point3<f64>; QUERY_LANES],
+    band: [f64; QUERY_LANES],
+    used: usize,
+}
+
+impl LaneBatch {
+    const EMPTY: Self = Self {
+        index: [0; QUERY_LANES],
+        point: [Point3::new(0.0, 0.0, 0.0); QUERY_LANES],
+        band: [0.0; QUERY_LANES],
+        used: 0,
+    };
+
+    /// Adds sample `k` at `p` (bowl frame, mm) with band `band` (mm); the batch must not
+    /// be full.
+    #[inline]
+    fn push(&mut self, k: usize, p: Point3<f64>, band: f64) {
+        (
+            self.index[self.used],
+            self.point[self.used],
+            self.band[self.used],
+        ) = (k, p, band);
+        self.used += 1;
+    }
+
+    /// The lane-wise query of the batch (spare lanes repeat the first point).
+    #[inline]
+    fn query<S: BowlSurface + ?Sized>(
+        &mut self,
+        bowl: &S,
+    ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
+        for j in self.used..QUERY_LANES {
+            (self.point[j], self.band[j]) = (self.point[0], self.band[0]);
+        }
+        bowl.query_or_clearance_lanes(&self.point, &self.band)
+    }
+}
+
+/// The contact sums of one evaluation, bowl frame (N, N·mm about the pad centre, mm², mm).
+struct Totals {
+    force: Vector3<f64>,
+    moment: Vector3<f64>,
+    normal_sum: Vector3<f64>,
+    tangential_sum: Vector3<f64>,
+    area_in_contact: f64,
+    max_pen: f64,
+}
+
+impl Totals {
+    const ZERO: Self = Self {
+        force: Vector3::new(0.0, 0.0, 0.0),
+        moment: Vector3::new(0.0, 0.0, 0.0),
+        normal_sum: Vector3::new(0.0, 0.0, 0.0),
+        tangential_sum: Vector3::new(0.0, 0.0, 0.0),
+        area_in_contact: 0.0,
+        max_pen: 0.0,
+    };
+
+    /// Adds one cell's contact (cells of area `a`, mm²).
+    #[inline]
+    fn add(&mut self, c: &CellResult, a: f64) {
+        self.force += c.force_n + c.force_t;
+        self.moment += c.moment;
+        self.normal_sum += c.force_n;
+        self.tangential_sum += c.force_t;
+        self.area_in_contact += c.fraction * a;
+        self.max_pen = self.max_pen.max(c.penetration);
+    }
+}
+
+/// The contact of pad cell `cell` (area `a`, mm²) whose centre's query is `s`: the
+/// cell's response, refined into 2×2 sub-cells where the contact front crosses it;
+/// with the surface sample its pad-point state reports. `None` when it does not press.
+#[inline]
+fn cell_contact<S: BowlSurface + ?Sized>(
+    bowl: &S,
+    pad: &PadModel,
+    frame: &CellFrame,
+    cell: &PadCell,
+    s: &SurfaceSample,
+    a: f64,
+) -> Option<(CellResult, SurfaceSample)> {
+    let point = frame.point(cell.x, cell.y);
+    let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
+    // The cell's radial axis after the pad's spin, pad frame (shared by its sub-cells).
+    let radial = frame.spun(cell.radial);
+    let c = cell_response(bowl, frame, &point, s, radial, (cell.dr, cell.dt), sag, a)?;
+    // Cells the contact front crosses are split in 2×2 sub-cells (one level), so fronts
+    // and edges (the rim's corner) are resolved where they are.
+    if c.fraction >= 1.0 || !pad.refine_fronts {
+        return Some((c, *s));
+    }
+    let local = LocalSurface::at(bowl, s, cell.reach);
+    // Clear of the tangent plane by more than the local (not the global) sag: no corner
+    // can touch.
+    if let Some(l) = &local
+        && c.fraction == 0.0
+        && c.gap > l.sag(cell.reach)
+    {
+        return None;
+    }
+    let (ur, ut) = cell.radial;
+    let (tr, tt) = (-ut, ur);
+    let sub_reach = 0.5 * cell.reach;
+    let sub_sag = match &local {
+        Some(l) => l.sag(sub_reach),
+        None => 0.5 * frame.curvature_bound * sub_reach * sub_reach,
+    };
+    let mut sum = CellResult::ZERO;
+    let mut surface = *s;
+    for (sr, st) in [(-0.25, -0.25), (-0.25, 0.25), (0.25, -0.25), (0.25, 0.25)] {
+        let (ox, oy) = (
+            sr * cell.dr * ur + st * cell.dt * tr,
+            sr * cell.dr * ut + st * cell.dt * tt,
+        );
+        let sub_point = frame.point(cell.x + ox, cell.y + oy);
+        let sample = match &local {
+            Some(l) => Some(l.sample(
+                &(frame.centre + sub_point.arm),
+                &(sub_point.arm - point.arm),
+            )),
+            None => bowl.query_within(&(frame.centre + sub_point.arm), sub_reach + sub_sag),
+        };
+        let Some(ss) = sample else {
+            continue;
+        };
+        if let Some(sub) = cell_response(
+            bowl,
+            frame,
+            &sub_point,
+            &ss,
+            radial,
+            (0.5 * cell.dr, 0.5 * cell.dt),
+            sub_sag,
+            0.25 * a,
+        ) && sum.accumulate(&sub)
+        {
+            surface = ss;
+        }
+    }
+    (sum.fraction > 0.0).then_some((sum, surface))
 }
 
 impl SanderContact {
@@ -335,6 +485,7 @@ impl SanderContact {
             sample_area,
             points,
             clearance,
+            centre_clearance: Clearance::UNKNOWN,
             wrench: ContactWrench::NONE,
         })
     }
@@ -373,6 +524,7 @@ impl SanderContact {
         tool: &ToolState,
     ) -> &ContactWrench {
         self.clearance.fill(Clearance::UNKNOWN);
+        self.centre_clearance = Clearance::UNKNOWN;
         self.evaluate_with(bowl, tool, false)
     }
 
@@ -409,150 +561,121 @@ impl SanderContact {
         // Orbit and spin.
         let omega = orbit.angular_rate();
         let phase = omega * tool.time + orbit.phase;
-        let (sp, cp) = phase.sin_cos();
+        // arm's pair (an ulp of libm's, without its two calls) for the orbit and spin.
+        let (sp, cp) = arm::math::sin_cos(phase);
         let e = 0.5 * orbit.orbit_diameter;
         let ecc = Vector3::new(e * cp, e * sp, 0.0);
         let v_orbit = Vector3::new(-e * omega * sp, e * omega * cp, 0.0);
         let spin_rate = orbit.pad_spin_ratio * omega;
-        let (ss, cs) = (spin_rate * tool.time).sin_cos();
+        let (ss, cs) = arm::math::sin_cos(spin_rate * tool.time);
 
         let n_total = self.samples.len();
-        let mut force = Vector3::zeros();
-        let mut moment = Vector3::zeros();
-        let mut normal_sum = Vector3::zeros();
-        let mut tangential_sum = Vector3::zeros();
-        let mut max_pen = 0.0f64;
         let a = self.sample_area;
         // Quick reject: the whole pad (with orbit) is farther than its own size.
         let reach = pad.radius + e + 1.0;
-        let far = bowl.query_within(&centre, reach).is_none();
-        let mut area_in_contact = 0.0;
-        let profile = bowl.profile();
-        let frame = CellFrame {
-            rm: *rm,
-            centre,
-            v_c,
-            w_b,
-            ecc,
-            v_orbit,
-            spin_rate,
-            spin: (cs, ss),
-            curvature_bound: profile.curvature_bound(),
-        };
-        for (k, cell) in self.samples.iter().enumerate() {
-            let state = &mut self.points[k];
-            *state = PadPointState::IDLE;
-            if far {
-                continue;
-            }
-            let point = frame.point(cell.x, cell.y);
-            // The surface's concave sag over the cell can bring its corners into contact
-            // although the centre's tangent plane clears them.
-            let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
-            let (p_x, band) = (frame.centre + point.arm, cell.reach + sag);
-            let clearance = &mut self.clearance[k];
-            if coherent && clearance.holds(&p_x, band) {
-                continue;
-            }
-            let s = match bowl.query_or_clearance(&p_x, band) {
-                Ok(s) => {
-                    if coherent {
-                        *clearance = Clearance::UNKNOWN;
-                    }
-                    s
+        // Coherent evaluations keep the clearance the centre's query proved, as the
+        // samples do theirs (a pad hovering near the bowl skips the query too).
+        let far = if coherent && self.centre_clearance.holds(&centre, reach) {
+            true
+        } else {
+            match bowl.query_or_clearance(&centre, reach) {
+                Ok(_) => {
+                    self.centre_clearance = Clearance::UNKNOWN;
+                    false
                 }
                 Err(bound) => {
-                    if coherent {
-                        *clearance = Clearance { anchor: p_x, bound };
-                    }
-                    continue;
-                }
-            };
-            let Some(mut c) = cell_response(
-                bowl,
-                pad,
-                &frame,
-                &point,
-                s,
-                cell.radial,
-                (cell.dr, cell.dt),
-                sag,
-                a,
-            ) else {
-                continue;
-            };
-            // Cells the contact front crosses are split in 2×2 sub-cells (one level), so
-            // fronts and edges (the rim's corner) are resolved where they are.
-            if c.fraction < 1.0 && pad.refine_fronts {
-                let local = LocalSurface::at(bowl, &s, cell.reach);
-                // Clear of the tangent plane by more than the local (not the global) sag:
-                // no corner can touch.
-                if let Some(l) = &local
-                    && c.fraction == 0.0
-                    && c.gap > l.sag(cell.reach)
-                {
-                    continue;
-                }
-                let (ur, ut) = cell.radial;
-                let (tr, tt) = (-ut, ur);
-                let sub_reach = 0.5 * cell.reach;
-                let sub_sag = match &local {
-                    Some(l) => l.sag(sub_reach),
-                    None => 0.5 * frame.curvature_bound * sub_reach * sub_reach,
-                };
-                let mut sum = CellResult::ZERO;
-                for (sr, st) in [(-0.25, -0.25), (-0.25, 0.25), (0.25, -0.25), (0.25, 0.25)] {
-                    let (ox, oy) = (
-                        sr * cell.dr * ur + st * cell.dt * tr,
-                        sr * cell.dr * ut + st * cell.dt * tt,
-                    );
-                    let sub_point = frame.point(cell.x + ox, cell.y + oy);
-                    let sample = match &local {
-                        Some(l) => Some(l.sample(
-                            &(frame.centre + sub_point.arm),
-                            &(sub_point.arm - point.arm),
-                        )),
-                        None => {
-                            bowl.query_within(&(frame.centre + sub_point.arm), sub_reach + sub_sag)
-                        }
+                    self.centre_clearance = Clearance {
+                        anchor: centre,
+                        bound,
                     };
-                    if let Some(sub) = sample.and_then(|ss| {
-                        cell_response(
-                            bowl,
-                            pad,
-                            &frame,
-                            &sub_point,
-                            ss,
-                            cell.radial,
-                            (0.5 * cell.dr, 0.5 * cell.dt),
-                            sub_sag,
-                            0.25 * a,
-                        )
-                    }) {
-                        sum.accumulate(&sub);
-                    }
+                    true
                 }
-                if sum.fraction <= 0.0 {
-                    continue;
-                }
-                c = sum;
             }
-            force += c.force_n + c.force_t;
-            moment += c.moment;
-            normal_sum += c.force_n;
-            tangential_sum += c.force_t;
-            area_in_contact += c.fraction * a;
-            max_pen = max_pen.max(c.penetration);
-            *state = PadPointState {
-                surface_point: c.surface.closest,
-                pressure: c.pressure,
-                slide_speed: c.slide_speed,
-                preston: c.preston,
-                segment: c.surface.segment,
-                profile_r: c.surface.profile_r,
-                profile_z: c.surface.profile_z,
-            };
+        };
+        let profile = bowl.profile();
+        let frame = CellFrame::new(
+            rm,
+            centre,
+            (v_c, w_b),
+            (ecc, v_orbit),
+            (spin_rate, (cs, ss)),
+            profile.curvature_bound(),
+            pad,
+        );
+        // Only states left by a contact need resetting: a contact state always has a
+        // positive pressure, an idle one none (cheaper than rewriting all of them).
+        for state in self.points.iter_mut() {
+            if state.pressure != 0.0 {
+                *state = PadPointState::IDLE;
+            }
         }
+        let mut totals = Totals::ZERO;
+        if !far {
+            // The samples that may touch (no proven clearance) are queried QUERY_LANES
+            // at a time, and their mechanics follow each batch: every sample's contact
+            // is still added in sample order, and a lane's answer depends on its own
+            // point only, so coherent and stand-alone evaluations agree bit for bit
+            // although their batches differ. A last, short batch repeats its first
+            // point in the spare lanes and drops their answers.
+            let mut batch = LaneBatch::EMPTY;
+            let n = self.samples.len();
+            for k in 0..n {
+                let cell = &self.samples[k];
+                let point = frame.point(cell.x, cell.y);
+                // The surface's concave sag over the cell can bring its corners into
+                // contact although the centre's tangent plane clears them.
+                let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
+                let (p_x, band) = (frame.centre + point.arm, cell.reach + sag);
+                if !(coherent && self.clearance[k].holds(&p_x, band)) {
+                    batch.push(k, p_x, band);
+                }
+                if batch.used == QUERY_LANES || (k + 1 == n && batch.used > 0) {
+                    let answers = batch.query(bowl);
+                    for (j, answer) in answers.iter().enumerate().take(batch.used) {
+                        let k = batch.index[j];
+                        let s = match answer {
+                            Ok(s) => {
+                                if coherent {
+                                    self.clearance[k] = Clearance::UNKNOWN;
+                                }
+                                s
+                            }
+                            Err(bound) => {
+                                if coherent {
+                                    self.clearance[k] = Clearance {
+                                        anchor: batch.point[j],
+                                        bound: *bound,
+                                    };
+                                }
+                                continue;
+                            }
+                        };
+                        let cell = &self.samples[k];
+                        if let Some((c, surface)) = cell_contact(bowl, pad, &frame, cell, s, a) {
+                            totals.add(&c, a);
+                            self.points[k] = PadPointState {
+                                surface_point: surface.closest,
+                                pressure: c.pressure,
+                                slide_speed: c.slide_speed,
+                                preston: c.preston,
+                                segment: surface.segment,
+                                profile_r: surface.profile_r,
+                                profile_z: surface.profile_z,
+                            };
+                        }
+                    }
+                    batch.used = 0;
+                }
+            }
+        }
+        let Totals {
+            force,
+            moment,
+            normal_sum,
+            tangential_sum,
+            area_in_contact,
+            max_pen,
+        } = totals;
         self.wrench = ContactWrench {
             force: wb.transform_vector(&force),
             moment: wb.transform_vector(&moment),
@@ -566,39 +689,100 @@ impl SanderContact {
     }
 }
 
-/// The tool's motion in the bowl frame, shared by all cells of one evaluation.
+/// The tool's motion in the bowl frame, shared by all cells of one evaluation, with
+/// what every cell would otherwise recompute from it folded in once per evaluation.
 struct CellFrame {
-    rm: nalgebra::Matrix3<f64>,
+    /// The pad frame's x and y axes in the bowl frame (the columns of its rotation).
+    axis_x: Vector3<f64>,
+    axis_y: Vector3<f64>,
     centre: Point3<f64>,
-    v_c: Vector3<f64>,
+    /// Velocity every pad point shares: the centre's plus the orbit's, bowl frame, mm/s.
+    v_base: Vector3<f64>,
     w_b: Vector3<f64>,
+    /// The orbit's offset of the pad from the spindle axis, bowl frame, mm.
     ecc: Vector3<f64>,
-    v_orbit: Vector3<f64>,
     spin_rate: f64,
     spin: (f64, f64),
     /// [`crate::BowlProfile::curvature_bound`] of the bowl, 1/mm.
     curvature_bound: f64,
+    /// `k_foam`, N/mm³, and `1/k_foam`.
+    foam: (f64, f64),
+    backing_modulus: f64,
+    foam_thickness: f64,
+    damping_time: f64,
+    viscous_friction: f64,
+    /// `v_ε²`, mm²/s².
+    stiction_sq: f64,
 }
 
 /// A pad point of one evaluation, bowl frame.
 struct CellPoint {
     /// From the pad centre (spindle axis) to the point, including the orbit, mm.
     arm: Vector3<f64>,
-    /// The point's velocity relative to the housing (orbit and spin), pad frame, mm/s.
-    v_local: Vector3<f64>,
+    /// The point's offset from the orbiting pad centre after the spin, pad frame, mm.
+    spun: (f64, f64),
 }
 
 impl CellFrame {
+    /// The frame of one evaluation: the pad's rotation `rm` and centre in the bowl frame,
+    /// its linear and angular velocity `(v_c, w_b)`, the orbit's offset and velocity in
+    /// the pad frame `(ecc, v_orbit)`, the spin rate and its `(cos, sin)`, the bowl's
+    /// curvature bound, and the pad.
+    fn new(
+        rm: &nalgebra::Matrix3<f64>,
+        centre: Point3<f64>,
+        (v_c, w_b): (Vector3<f64>, Vector3<f64>),
+        (ecc, v_orbit): (Vector3<f64>, Vector3<f64>),
+        (spin_rate, spin): (f64, (f64, f64)),
+        curvature_bound: f64,
+        pad: &PadModel,
+    ) -> Self {
+        Self {
+            axis_x: rm.column(0).into_owned(),
+            axis_y: rm.column(1).into_owned(),
+            centre,
+            v_base: v_c + rm * v_orbit,
+            w_b,
+            ecc: rm * ecc,
+            spin_rate,
+            spin,
+            curvature_bound,
+            foam: (pad.foam_modulus, 1.0 / pad.foam_modulus),
+            backing_modulus: pad.backing_modulus,
+            foam_thickness: pad.foam_thickness,
+            damping_time: pad.damping_time,
+            viscous_friction: pad.viscous_friction,
+            stiction_sq: pad.stiction_velocity * pad.stiction_velocity,
+        }
+    }
+
     /// The pad point at pad offset `(x, y)` (mm, before spin and orbit).
     #[inline]
     fn point(&self, x: f64, y: f64) -> CellPoint {
-        let (cs, ss) = self.spin;
-        let (rx, ry) = (cs * x - ss * y, ss * x + cs * y);
-        let local = Vector3::new(self.ecc.x + rx, self.ecc.y + ry, 0.0);
+        let (rx, ry) = self.spun((x, y));
         CellPoint {
-            arm: self.rm * local,
-            v_local: self.v_orbit + Vector3::new(-self.spin_rate * ry, self.spin_rate * rx, 0.0),
+            arm: self.ecc + self.axis_x * rx + self.axis_y * ry,
+            spun: (rx, ry),
         }
+    }
+
+    /// A pad-frame in-plane vector after the pad's spin.
+    #[inline]
+    fn spun(&self, (x, y): (f64, f64)) -> (f64, f64) {
+        let (cs, ss) = self.spin;
+        (cs * x - ss * y, ss * x + cs * y)
+    }
+
+    /// Velocity of the pad point `p` relative to the wood, bowl frame, mm/s: the centre's,
+    /// the orbit's, the tool's rotation and the pad's spin.
+    #[inline]
+    fn velocity(&self, p: &CellPoint) -> Vector3<f64> {
+        let v = self.v_base + self.w_b.cross(&p.arm);
+        if self.spin_rate == 0.0 {
+            return v;
+        }
+        let (rx, ry) = p.spun;
+        v + (self.axis_y * rx - self.axis_x * ry) * self.spin_rate
     }
 }
 
@@ -651,7 +835,7 @@ impl LocalSurface {
     }
 }
 
-/// The contact of one (sub-)cell.
+/// The contact of one (sub-)cell (its surface sample stays with the caller).
 #[derive(Clone, Copy)]
 struct CellResult {
     force_n: Vector3<f64>,
@@ -667,7 +851,6 @@ struct CellResult {
     pressure: f64,
     slide_speed: f64,
     preston: f64,
-    surface: SurfaceSample,
 }
 
 impl CellResult {
@@ -681,19 +864,13 @@ impl CellResult {
         pressure: 0.0,
         slide_speed: 0.0,
         preston: 0.0,
-        surface: SurfaceSample {
-            signed_distance: 0.0,
-            normal: Vector3::new(0.0, 0.0, 1.0),
-            closest: Point3::new(0.0, 0.0, 0.0),
-            segment: ProfileSegment::Flat,
-            profile_r: 0.0,
-            profile_z: 0.0,
-        },
     };
 
     /// Adds a sub-cell (a quarter of the parent): forces add, fraction and pressure
-    /// average, the deepest sub-cell's surface data are kept.
-    fn accumulate(&mut self, sub: &CellResult) {
+    /// average, the deepest sub-cell's point data are kept. True when they were (the
+    /// caller then keeps that sub-cell's surface sample too).
+    #[inline]
+    fn accumulate(&mut self, sub: &CellResult) -> bool {
         self.force_n += sub.force_n;
         self.force_t += sub.force_t;
         self.moment += sub.moment;
@@ -703,47 +880,49 @@ impl CellResult {
             self.penetration = self.penetration.max(sub.penetration);
             self.slide_speed = sub.slide_speed;
             self.preston = sub.preston;
-            self.surface = sub.surface;
+            return true;
         }
+        false
     }
 }
 
 /// Contact of one pad cell at `point` over the surface sample `s`, with radial direction
-/// `radial`, widths `(dr, dt)` (mm), concave sag bound `sag` (mm) and area `area` (mm²)
-/// (see the module docs). `None` when no part of the cell presses.
+/// `radial` (pad frame, after the spin), widths `(dr, dt)` (mm), concave sag bound `sag`
+/// (mm) and area `area` (mm²) (see the module docs). `None` when no part of the cell
+/// presses.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn cell_response<S: BowlSurface + ?Sized>(
     bowl: &S,
-    pad: &PadModel,
     f: &CellFrame,
     point: &CellPoint,
-    s: SurfaceSample,
-    radial: (f64, f64),
+    s: &SurfaceSample,
+    (cr, sr): (f64, f64),
     (dr, dt): (f64, f64),
     sag: f64,
     area: f64,
 ) -> Option<CellResult> {
-    let (cs, ss) = f.spin;
     let pen = -s.signed_distance;
     let n = s.normal;
-    // Penetration gradient over the pad plane, in the cell's radial/tangential axes.
-    let nl = f.rm.tr_mul(&n);
-    let (cr, sr) = (cs * radial.0 - ss * radial.1, ss * radial.0 + cs * radial.1);
-    let g_r = nl.x * cr + nl.y * sr;
-    let g_t = -nl.x * sr + nl.y * cr;
+    // Penetration gradient over the pad plane, in the cell's radial/tangential axes
+    // (the normal's pad-frame x and y).
+    let (nx, ny) = (f.axis_x.dot(&n), f.axis_y.dot(&n));
+    let g_r = nx * cr + ny * sr;
+    let g_t = -nx * sr + ny * cr;
     let (wr, wt) = (g_r * dr, g_t * dt);
-    let w = 0.5 * (wr * wr + wt * wt).sqrt();
+    let w2 = 0.25 * (wr * wr + wt * wt);
     // Mean positive penetration and contact fraction of the cell for a linear
     // penetration field spread uniformly over ±w. A cell whose linear field clears the
     // surface can still touch at its corners by the sag: it is reported with no force
-    // (fraction 0), so a refinement can look closer.
-    let (mean_pen, frac) = if pen >= w {
+    // (fraction 0), so a refinement can look closer. A fully pressed cell (pen ≥ w,
+    // decided on squares) needs no w itself.
+    let full = pen >= 0.0 && pen * pen >= w2;
+    let w = if full { 0.0 } else { w2.sqrt() };
+    let (mean_pen, frac) = if full {
         (pen, 1.0)
     } else if pen <= -w {
         if pen + w + sag > 0.0 {
             return Some(CellResult {
-                surface: s,
                 gap: -(pen + w),
                 ..CellResult::ZERO
             });
@@ -753,33 +932,31 @@ fn cell_response<S: BowlSurface + ?Sized>(
         let u = pen + w;
         (u * u / (4.0 * w), u / (2.0 * w))
     };
-    let arm = point.arm;
-    let v = f.v_c + f.w_b.cross(&arm) + f.rm * point.v_local;
+    let v = f.velocity(point);
     let vn = v.dot(&n);
     let wood = bowl.wood_at(&s.closest);
-    let k_s = 1.0 / (1.0 / pad.foam_modulus + 1.0 / wood.stiffness);
-    let bottom = (pen - pad.foam_thickness).max(0.0);
-    let p = k_s * mean_pen + pad.backing_modulus * bottom - pad.damping_time * k_s * vn * frac;
+    // Foam and wood in series, (1/k_f + 1/k_w)⁻¹, with k_f's reciprocal kept per pad.
+    let k_s = wood.stiffness / (1.0 + wood.stiffness * f.foam.1);
+    let bottom = (pen - f.foam_thickness).max(0.0);
+    let p = k_s * mean_pen + f.backing_modulus * bottom - f.damping_time * k_s * vn * frac;
     if p <= 0.0 {
         return None;
     }
     let vt = v - n * vn;
     let speed = vt.norm();
-    let mu = wood.friction / (speed * speed + pad.stiction_velocity * pad.stiction_velocity).sqrt()
-        + pad.viscous_friction;
+    let mu = wood.friction / (speed * speed + f.stiction_sq).sqrt() + f.viscous_friction;
     let force_n = n * (p * area);
     let force_t = vt * (-p * area * mu);
     Some(CellResult {
         force_n,
         force_t,
-        moment: arm.cross(&(force_n + force_t)),
+        moment: point.arm.cross(&(force_n + force_t)),
         fraction: frac,
         gap: 0.0,
         penetration: pen,
         pressure: p,
         slide_speed: speed,
         preston: wood.preston,
-        surface: s,
     })
 }
 
