@@ -180,14 +180,27 @@ fn push_fixed(line: &mut String, x: f64, decimals: u32) {
         let _ = write!(line, "{x:.d$}");
         return;
     }
-    let scaled = (x.abs() * POW10[d]).round() as u64;
+    let mut scaled = (x.abs() * POW10[d]).round() as u64;
     if x < 0.0 && scaled != 0 {
         line.push('-');
     }
-    let unit = POW10[d] as u64;
-    let _ = write!(line, "{}", scaled / unit);
-    if d > 0 {
-        let _ = write!(line, ".{:0d$}", scaled % unit);
+    // The digits of `scaled`, at least d + 1 of them (zero-padded), least significant
+    // last; a point goes before the last d. Written by hand: the general integer
+    // formatter's machinery cost more than the digits themselves (a 2 ms log row has
+    // 48 numbers).
+    let mut digits = [b'0'; 20];
+    let mut start = digits.len();
+    while scaled > 0 || start + d + 1 > digits.len() {
+        start -= 1;
+        digits[start] = b'0' + (scaled % 10) as u8;
+        scaled /= 10;
+    }
+    let point = digits.len() - d;
+    for (i, &c) in digits.iter().enumerate().skip(start) {
+        if i == point {
+            line.push('.');
+        }
+        line.push(char::from(c));
     }
 }
 
