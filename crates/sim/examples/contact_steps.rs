@@ -4,60 +4,21 @@
 //! Prints the mean contact force (so the work cannot be optimised away) and the time
 //! per step of the fastest 500-step chunk.
 
-use arm::{AnalyticIk, Pose, Stance};
-use cell::BowlSurface;
-use hw::{ArmCommand, Clock, Robot};
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
-use sim::{SimCell, SimConfig};
+use arm::Pose;
+use sim::SimCell;
 
-fn pad_down_above_bottom(cell: &SimCell, height_mm: f64) -> Pose {
-    let bottom = cell.bowl().unwrap().world_from_bowl() * nalgebra::Point3::origin();
-    let down = Rotation3::from_matrix_unchecked(Matrix3::new(
-        1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0,
-    ));
-    Isometry3::from_parts(
-        Translation3::new(bottom.x + 20.0, bottom.y, bottom.z + height_mm),
-        UnitQuaternion::from_rotation_matrix(&down),
-    )
-}
-
-fn pad_on_far_wall(cell: &SimCell, height_mm: f64) -> Pose {
-    let bowl = cell.bowl().unwrap();
-    let wall = bowl.closest_point(&nalgebra::Point3::new(140.0, 0.0, 60.0));
-    let to_world = bowl.world_from_bowl();
-    let (at, normal) = (to_world * wall.closest, to_world * wall.normal);
-    let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 10f64.to_radians());
-    let z = tilt * -normal;
-    let x = Vector3::y().cross(&z).normalize();
-    let rot = Rotation3::from_basis_unchecked(&[x, z.cross(&x), z]);
-    Isometry3::from_parts(
-        Translation3::from(at.coords - z * height_mm),
-        UnitQuaternion::from_rotation_matrix(&rot),
-    )
-}
+#[path = "../benches/support/scenes.rs"]
+mod scenes;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let scene = args.get(1).map(String::as_str).unwrap_or("wall");
     let steps: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(2000);
     let pose_at: fn(&SimCell, f64) -> Pose = match scene {
-        "bottom" => pad_down_above_bottom,
-        _ => pad_on_far_wall,
+        "bottom" => scenes::pad_down_above_bottom,
+        _ => scenes::pad_on_far_wall,
     };
-    let mut config = SimConfig::thesis(7, Vector3::new(480.0, 0.0, 0.0));
-    config.physics_step_s = 4e-4;
-    let probe = SimCell::new(&config).unwrap();
-    let arm = probe.arm();
-    let ik = AnalyticIk::new(arm).unwrap();
-    let solve = |h| {
-        ik.solve(arm, &pose_at(&probe, h), Stance::FREE, arm.ready_position())
-            .unwrap()
-            .joints_rad
-    };
-    config.initial_joints = solve(5.0);
-    let mut cell = SimCell::new(&config).unwrap();
-    cell.send(&ArmCommand::Position(solve(-0.3))).unwrap();
-    cell.wait_until(0.5);
+    let mut cell = scenes::sanding_cell(4e-4, pose_at);
     // Wall time per step: the fastest of the 500-step chunks, robust to other jobs'
     // preemptions on a shared machine (callgrind's instruction counts are the steadier
     // measure; this one is for orientation).
