@@ -32,17 +32,18 @@
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use arm::{
-    AnalyticIk, IkError, JointVector, Label, SerialArm, Stance, WorldCoordinates,
+    AnalyticIk, IkError, JointVector, Label, Pose, SerialArm, Stance, WorldCoordinates,
     forward_kinematics,
 };
 use cell::BowlProfile;
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::check::{self, fail};
 use crate::contact::{ScanMemo, Touch, touch_over_edge, touch_remembering};
 use crate::error::{CheckKind, PlanError};
 use crate::layout::Cell;
 use crate::request::{OrientationMode, PlanRequest, TrajectoryKind};
+use crate::run_ik::RunIk;
 use crate::samples::{Event, Motion, Plan, Sample};
 use crate::surface::{PathPiece, SurfacePath, flatless_profile};
 use crate::timing::{quintic, quintic_duration};
@@ -572,6 +573,13 @@ struct Builder<'a> {
     cell: &'a Cell,
     arm: SerialArm,
     ik: AnalyticIk,
+    /// `ik`'s answers for the Cartesian samples, the rotation-only work shared along a
+    /// run ([`crate::run_ik`]).
+    run_ik: RunIk,
+    /// The tool rotation of the last Cartesian sample: the bits of (yaw, pitch) (so
+    /// −0 and 0 stay apart) and its quaternion
+    /// as [`WorldCoordinates::to_pose`] computes it (roll is 0).
+    last_rotation: Option<([u64; 2], UnitQuaternion<f64>)>,
     /// The branch every Cartesian sample is solved in (fixed by the pre-approach pose).
     stance: Label,
     dt: f64,
@@ -660,9 +668,21 @@ impl Builder<'_> {
             roll: 0.0,
         };
         let time = self.time();
+        // The rotation's quaternion stays while the orientation does (every sample of
+        // a world-mode run): the pose is the one `w.to_pose()` builds.
+        let key = [w.yaw.to_bits(), w.pitch.to_bits()];
+        let rotation = match self.last_rotation {
+            Some((k, r)) if k == key => r,
+            _ => {
+                let r = UnitQuaternion::from_euler_angles(w.roll, w.pitch, w.yaw);
+                self.last_rotation = Some((key, r));
+                r
+            }
+        };
+        let pose = Pose::from_parts(Translation3::new(w.x, w.y, w.z), rotation);
         let sol = self
-            .ik
-            .solve_label(&self.arm, &w.to_pose(), self.stance, &self.q)
+            .run_ik
+            .solve(&self.arm, &pose, self.stance, &self.q)
             .map_err(|e| {
                 let q = self.q;
                 let prev = [Sample {
@@ -940,6 +960,8 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
         cell: &cell,
         arm: arm.clone(),
         ik,
+        run_ik: RunIk::new(&arm, ik),
+        last_rotation: None,
         stance: stance_label,
         dt,
         origin,
