@@ -468,6 +468,119 @@ fn touch_with(
     })
 }
 
+/// Accuracy assumed of an exact touch from [`touch`]: its lift is found to
+/// [`LIFT_TOLERANCE_MM`] (1e-7 mm), and so the tool's least signed distance to the
+/// surface is within this of zero, mm.
+pub const TOUCH_ACCURACY_MM: f64 = 1e-7;
+
+/// One end of an interval interpolated by [`hermite_gap_bound`]: an exact touch and
+/// the interpolant's end tangent (meridian frame, mm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TouchNode {
+    /// The exact touch.
+    pub touch: Touch,
+    /// The cubic's derivative at this end with respect to the interval's fraction
+    /// x ∈ [0, 1] (the S_p path's unit tangent times the interval's length), mm.
+    pub tangent: Vector3<f64>,
+}
+
+/// The cubic Hermite curve from `a.touch.tcp` (x = 0) to `b.touch.tcp` (x = 1) with
+/// end derivatives `a.tangent`, `b.tangent`: `h₀₀P₀ + h₁₀m₀ + h₀₁P₁ + h₁₁m₁`,
+/// meridian frame, mm.
+#[inline]
+pub fn hermite_point(a: &TouchNode, b: &TouchNode, x: f64) -> Vector3<f64> {
+    let (x2, x3) = (x * x, x * x * x);
+    let h00 = 2.0 * x3 - 3.0 * x2 + 1.0;
+    let h10 = x3 - 2.0 * x2 + x;
+    let h01 = 3.0 * x2 - 2.0 * x3;
+    let h11 = x3 - x2;
+    a.touch.tcp * h00 + a.tangent * h10 + b.touch.tcp * h01 + b.tangent * h11
+}
+
+/// A bound (mm) on the tool's least signed distance to `profile`, in absolute value,
+/// for the tool at fixed orientation (in-plane pad axis `w`, shape `shape`) with its
+/// tool point anywhere on the [`hermite_point`] curve between two exact touches `a`
+/// and `b`; `None` where the bound's premises fail (then the caller must solve).
+///
+/// Why it holds. Let K be the bowl's cavity continued upward as the cylinder r ≤ R
+/// (R the rim radius): a convex set (the cavity is convex and its wall is vertical at
+/// the rim), whose signed distance `d_K` (positive inside) is concave everywhere.
+/// The true signed distance `d` to the wood is ≥ `d_K` everywhere (the wood lies
+/// outside K) and equals it at points of the air below the rim plane z = H. With the
+/// tool at C, `g(C) = min over the tool's points q of d(C + q)` and
+/// `g_K(C) = min d_K(C + q)`, a minimum of concave functions, concave in C; and `g`
+/// is 1-Lipschitz in C (each `d` is).
+///
+/// - On the chord `L(x) = P₀ + xΔ`, `Δ = P₁ − P₀`: `g ≥ g_K ≥ min(g_K(P₀), g_K(P₁))`
+///   by concavity; at the ends the whole tool lies below the rim plane (premise), so
+///   there `g_K = g ≥ −e`, e the touches' accuracy.
+/// - The touching point c₀ of the tool at P₀ moves to `c₀ + xΔ` with the tool, so
+///   `g(L(x)) ≤ d(c₀ + xΔ)`; while that point is below the rim plane (premise) it is
+///   either in the wood (`d ≤ 0`) or in K, where `d = d_K ≤ d_K(f₀) + n₀·(c₀ + xΔ − f₀)`
+///   by concavity, f₀ the surface point nearest c₀ (`d_K(f₀) = 0`) and n₀ the outward
+///   (wood → air) unit normal there, a supergradient of `d_K` (the wall and the flat
+///   meet tangentially, so the surface is C¹ and n₀ is its gradient):
+///   `g ≤ e₀ + x·n₀·Δ`, e₀ = |c₀ − f₀|; from the other end `g ≤ e₁ − (1 − x)·n₁·Δ`.
+///   So `g(L(x)) ≤ max(e₀, e₁) + ab/(a + b)` with `a = n₀·Δ`, `b = −n₁·Δ` when both are
+///   positive (else `max(e₀, e₁)`): the chord's lift-off, second order in the
+///   interval's length.
+/// - The cubic is `L(x) + h₁₀(x)(m₀ − Δ) + h₁₁(x)(m₁ − Δ)` with `|h₁₀|, |h₁₁| ≤ 4/27`
+///   on [0, 1], so it is within `D = (4/27)(|m₀ − Δ| + |m₁ − Δ|)` of the chord, and
+///   by the Lipschitz bound `|g| ≤ max(e₀, e₁) + ab/(a + b) + D` on it.
+///
+/// Premises checked: both touches below the rim plane with the whole tool (pad: its
+/// highest point `C_z + ρ|w_z|`; ball: `C_z + ρ`), neither touch on the rim's edge,
+/// and the moving touching points `c₀ + xΔ`, `c₁ − (1 − x)Δ` below the rim plane.
+/// The touches' accuracy e is `|c − f|` (the exact distance of the touching point,
+/// [`BowlProfile::closest`]) plus [`TOUCH_ACCURACY_MM`].
+pub fn hermite_gap_bound(
+    profile: &BowlProfile,
+    w: &Vector3<f64>,
+    shape: ContactShape,
+    a: &TouchNode,
+    b: &TouchNode,
+) -> Option<f64> {
+    let h = profile.depth();
+    let reach = match shape {
+        ContactShape::Pad { radius_mm } => radius_mm * w.z.abs(),
+        ContactShape::Ball { radius_mm } => radius_mm,
+    };
+    let (ta, tb) = (&a.touch, &b.touch);
+    let delta = tb.tcp - ta.tcp;
+    let edge = std::f64::consts::PI;
+    let below = |z: f64| z < h;
+    if ta.rim_angle > edge
+        || tb.rim_angle > edge
+        || !below(ta.tcp.z + reach)
+        || !below(tb.tcp.z + reach)
+        || !below(ta.contact.z + delta.z.max(0.0))
+        || !below(tb.contact.z + (-delta.z).max(0.0))
+    {
+        return None;
+    }
+    // Outward normal and distance of a touching point's nearest surface point.
+    let foot = |c: &Vector3<f64>| {
+        let r = c.x.hypot(c.y);
+        let f = profile.closest(r, c.z);
+        let (cr, sr) = if r > 0.0 { (c.x / r, c.y / r) } else { (1.0, 0.0) };
+        (
+            Vector3::new(f.normal_r * cr, f.normal_r * sr, f.normal_z),
+            f.signed_distance.abs() + TOUCH_ACCURACY_MM,
+        )
+    };
+    let (n0, e0) = foot(&ta.contact);
+    let (n1, e1) = foot(&tb.contact);
+    let (lift_a, lift_b) = (n0.dot(&delta), -n1.dot(&delta));
+    let lift_off = if lift_a > 0.0 && lift_b > 0.0 {
+        lift_a * lift_b / (lift_a + lift_b)
+    } else {
+        0.0
+    };
+    let bend = 4.0 / 27.0 * ((a.tangent - delta).norm() + (b.tangent - delta).norm());
+    let bound = e0.max(e1) + lift_off + bend;
+    bound.is_finite().then_some(bound)
+}
+
 /// `(cos aᵢ, sin aᵢ)` of the angles `aᵢ = 2π i / n`, `i = 0..n`: the unit circle the
 /// clearance checks sample, computed once per plan instead of once per sample (the
 /// values are exactly those [`arm::math::sin_cos`] gives for each angle, so the checks'

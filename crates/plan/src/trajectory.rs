@@ -25,6 +25,16 @@
 //! taken back (Trajectory 2 in normal orientation at 30° on the default cell:
 //! contact 25–52.7 s).
 //!
+//! The contact samples' touches: the tables of the pieces solve the touch exactly every
+//! 0.5 mm of the surface path. In world mode (the pad at a fixed orientation) a sample
+//! between two nodes takes its tool point from the cubic Hermite curve through the
+//! nodes' tool points (tangents by central differences, so S_p's velocity stays
+//! continuous) wherever [`hermite_gap_bound`] proves the pad's signed distance to the
+//! surface stays within [`INTERPOLATION_TOLERANCE_MM`] (0.002 mm) along it — on the
+//! default plan every interval but the first, where the pad reaches above the rim
+//! plane; elsewhere, in normal mode, on the rim's top and over its edge, and for the
+//! ball, it is solved.
+//!
 //! Everything in the meridian frame of [`crate::contact`] is mapped to the world by
 //! `world = O_bowl + Rz(ψ)·p`, ψ the azimuth of the contact location (0 for radial
 //! passes: the indexing chuck turns the bowl, the arm repeats the same pass).
@@ -39,7 +49,10 @@ use cell::BowlProfile;
 use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::check::{self, fail};
-use crate::contact::{ScanMemo, Touch, touch_over_edge, touch_remembering};
+use crate::contact::{
+    ScanMemo, Touch, TouchNode, hermite_gap_bound, hermite_point, touch_over_edge,
+    touch_remembering,
+};
 use crate::error::{CheckKind, PlanError};
 use crate::layout::Cell;
 use crate::request::{OrientationMode, PlanRequest, TrajectoryKind};
@@ -105,6 +118,24 @@ struct Piece {
     param: Vec<f64>,
     /// Cumulative length of the S_p path at the nodes, mm.
     length: Vec<f64>,
+    /// The exact touch at every node.
+    touches: Vec<Touch>,
+    /// The S_p path's tangent dS_p/dl at every node for the interpolating cubics:
+    /// central differences of the nodes (one-sided at the ends), so the cubics join
+    /// with a continuous derivative in l.
+    tangents: Vec<Vector3<f64>>,
+    /// Per interval between nodes, whether the samples in it take their touch from the
+    /// cubic ([`hermite_gap_bound`] ≤ [`INTERPOLATION_TOLERANCE_MM`]) rather than from
+    /// a solve.
+    interpolated: Vec<bool>,
+}
+
+/// Where a sample lies in a piece's table: the interval `i` (nodes `i`, `i + 1`) and
+/// the fraction `x` ∈ [0, 1] of its S_p path length.
+#[derive(Clone, Copy, Debug)]
+struct TableSpot {
+    i: usize,
+    x: f64,
 }
 
 impl Piece {
@@ -112,10 +143,11 @@ impl Piece {
         self.length.last().copied().unwrap_or(0.0)
     }
 
-    /// Parameter at S_p path length `l` (linear in the dense table).
-    fn param_at(&self, l: f64) -> f64 {
+    /// The interval and fraction of S_p path length `l`; `exact` when `l` is a node's
+    /// length (then `i` is that node and `x` is 0).
+    fn locate(&self, l: f64) -> (TableSpot, bool) {
         let i = match self.length.binary_search_by(|v| v.total_cmp(&l)) {
-            Ok(i) => return self.param[i],
+            Ok(i) => return (TableSpot { i, x: 0.0 }, true),
             Err(i) => i.clamp(1, self.length.len() - 1),
         };
         let (l0, l1) = (self.length[i - 1], self.length[i]);
@@ -124,9 +156,58 @@ impl Piece {
         } else {
             0.0
         };
-        self.param[i - 1] + (self.param[i] - self.param[i - 1]) * x
+        (TableSpot { i: i - 1, x }, false)
+    }
+
+    /// Parameter at S_p path length `l` (linear in the dense table).
+    fn param_at(&self, l: f64) -> f64 {
+        let (at, exact) = self.locate(l);
+        self.param_at_spot(at, exact)
+    }
+
+    /// [`Self::param_at`] of the place [`Self::locate`] found.
+    fn param_at_spot(&self, at: TableSpot, exact: bool) -> f64 {
+        if exact {
+            return self.param[at.i];
+        }
+        let i = at.i + 1;
+        self.param[i - 1] + (self.param[i] - self.param[i - 1]) * at.x
+    }
+
+    /// The interpolated touch (tool point, touching point; meridian frame, mm) at
+    /// `at`, where its interval is certified: the tool point on the cubic, the touching
+    /// point on the chord between the nodes' touching points.
+    fn interpolate(&self, at: TableSpot) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        if !self.interpolated.get(at.i).copied().unwrap_or(false) {
+            return None;
+        }
+        let (a, b) = self.interval(at.i);
+        let contact = a.touch.contact + (b.touch.contact - a.touch.contact) * at.x;
+        Some((hermite_point(&a, &b, at.x), contact))
+    }
+
+    /// The ends of interval `i` for [`hermite_point`]: the nodes' touches with their
+    /// tangents times the interval's length.
+    fn interval(&self, i: usize) -> (TouchNode, TouchNode) {
+        let h = self.length[i + 1] - self.length[i];
+        (
+            TouchNode {
+                touch: self.touches[i],
+                tangent: self.tangents[i] * h,
+            },
+            TouchNode {
+                touch: self.touches[i + 1],
+                tangent: self.tangents[i + 1] * h,
+            },
+        )
     }
 }
+
+/// Most the tool's signed distance to the planning surface may be off, by
+/// [`hermite_gap_bound`], where a contact sample's touch is interpolated between the
+/// table's exact touches instead of solved, mm: a fifth of the 0.01 mm the planned
+/// path must keep to the nominal surface.
+pub const INTERPOLATION_TOLERANCE_MM: f64 = 0.002;
 
 /// Fraction of the joint speed and acceleration limits a retimed contact piece is
 /// slowed to ([`ContactPath::retime`]): 1 % headroom for the finite differences.
@@ -194,6 +275,12 @@ impl ContactPath {
                 )
             }
         }
+    }
+
+    /// The tool's pitch when it does not depend on the place (world mode): the same
+    /// number [`Self::pitch`] gives everywhere.
+    fn fixed_pitch(&self) -> Option<f64> {
+        (self.mode == OrientationMode::World).then(|| pitch_for(self.mode, self.theta, 0.0))
     }
 
     fn pitch(&self, kind: PieceKind, p: f64) -> f64 {
@@ -268,6 +355,7 @@ impl ContactPath {
         let n = ((p1 - p0).abs() / step).ceil().max(8.0) as usize;
         let mut param = Vec::with_capacity(n + 1);
         let mut length = Vec::with_capacity(n + 1);
+        let mut touches = Vec::with_capacity(n + 1);
         let mut prev: Option<Vector3<f64>> = None;
         let mut warm = None;
         let mut acc = 0.0;
@@ -282,12 +370,44 @@ impl ContactPath {
             prev = Some(c);
             param.push(p);
             length.push(acc);
+            touches.push(t);
         }
-        Ok(Piece {
+        let tangents = (0..=n)
+            .map(|i| {
+                let (j, k) = (i.saturating_sub(1), (i + 1).min(n));
+                let dl = length[k] - length[j];
+                if dl > 0.0 {
+                    (touches[k].tcp - touches[j].tcp) / dl
+                } else {
+                    Vector3::zeros()
+                }
+            })
+            .collect();
+        let mut piece = Piece {
             kind,
             param,
             length,
-        })
+            touches,
+            tangents,
+            interpolated: Vec::new(),
+        };
+        // Only a tool at fixed orientation sliding over the wall and the flat is
+        // covered by the bound (see `hermite_gap_bound`); a ball's touch is a closed
+        // form, cheaper than the bound, so it is always solved.
+        let pad = matches!(self.shape, crate::tool::ContactShape::Pad { .. });
+        if pad && self.mode == OrientationMode::World && kind == PieceKind::Surface {
+            let w: Vector3<f64> = ry(pitch_for(self.mode, self.theta, 0.0))
+                .column(2)
+                .into_owned();
+            piece.interpolated = (0..n)
+                .map(|i| {
+                    let (a, b) = piece.interval(i);
+                    hermite_gap_bound(self.path.profile(), &w, self.shape, &a, &b)
+                        .is_some_and(|e| e <= INTERPOLATION_TOLERANCE_MM)
+                })
+                .collect();
+        }
+        Ok(piece)
     }
 
     /// Splits `[p0, p1]` where S_p's path turns by more than [`CORNER_ANGLE`] between
@@ -551,7 +671,15 @@ impl ContactPath {
     }
 
     /// (piece index, parameter, S_p path length from the start) at time `t`.
+    #[cfg(test)]
     fn at_time(&self, t: f64) -> (usize, f64, f64) {
+        let (k, at, l) = self.at_time_in_piece(t);
+        (k, self.pieces[k].param_at(at), l)
+    }
+
+    /// (piece index, S_p path length from the piece's start, S_p path length from the
+    /// start) at time `t`.
+    fn at_time_in_piece(&self, t: f64) -> (usize, f64, f64) {
         let mut t0 = 0.0;
         let mut l0 = 0.0;
         let last = self.pieces.len() - 1;
@@ -559,7 +687,7 @@ impl ContactPath {
             if t <= t0 + d || k == last {
                 let (sig, _, _) = quintic((t - t0) / d);
                 let l = piece.total() * sig;
-                return (k, piece.param_at(l), l0 + l);
+                return (k, l, l0 + l);
             }
             t0 += d;
             l0 += piece.total();
@@ -1035,13 +1163,28 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
         let mut flat_marked = false;
         for k in 1..=n {
             let t = k as f64 * dt;
-            let (seg, param, l) = pass.at_time(t);
-            let kind = pass.pieces[seg].kind;
+            let (seg, in_piece, l) = pass.at_time_in_piece(t);
+            let piece = &pass.pieces[seg];
+            let (spot, exact) = piece.locate(in_piece);
+            let param = piece.param_at_spot(spot, exact);
+            let kind = piece.kind;
             if seg != seg_prev {
                 warm = None;
                 seg_prev = seg;
             }
-            let (touch, pitch) = match pass.solve_pitched(kind, param, warm) {
+            let solved = match (piece.interpolate(spot), pass.fixed_pitch()) {
+                (Some((tcp, contact)), Some(pitch)) => {
+                    // A neighbouring exact touch for the next solve, should it need one.
+                    let node = &piece.touches[spot.i + 1];
+                    warm = Some((node.lift_mm, node.rim_angle));
+                    Ok((tcp, contact, pitch))
+                }
+                _ => pass.solve_pitched(kind, param, warm).map(|(t, pitch)| {
+                    warm = Some((t.lift_mm, t.rim_angle));
+                    (t.tcp, t.contact, pitch)
+                }),
+            };
+            let (tcp, contact, pitch) = match solved {
                 Ok(t) => t,
                 Err((_, g)) => {
                     let time = b.time();
@@ -1057,7 +1200,6 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
                     ));
                 }
             };
-            warm = Some((touch.lift_mm, touch.rim_angle));
             let psi = azimuth_of(l).unwrap_or(0.0);
             let mut event = None;
             if has_flat && !flat_marked && kind == PieceKind::Surface && param >= flat_start {
@@ -1067,8 +1209,8 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
             if k == n && spiral_turns.is_none() {
                 event = Some(Event::Centre);
             }
-            let sp = b.world(&touch.tcp, psi);
-            let c = b.world(&touch.contact, psi);
+            let sp = b.world(&tcp, psi);
+            let c = b.world(&contact, psi);
             b.push_cartesian(sp, psi, pitch, Some(c), azimuth_of(l), event)?;
             segs.push(seg);
         }
@@ -1393,6 +1535,73 @@ mod tests {
                 assert!(worst <= 1e-9, "{deg}°: {worst} mm out along {g} rad");
             }
         }
+    }
+
+    /// Property (world mode, both trajectories' surfaces, 20–45°): wherever a contact
+    /// piece's samples take their touch from the interpolating cubic, the pad's exact
+    /// signed distance to the planning profile ([`pad_signed_distance`], 720 rim points
+    /// refined, and the rim's edge) at eight places along every such interval is within
+    /// the interval's [`hermite_gap_bound`], which is within
+    /// [`INTERPOLATION_TOLERANCE_MM`]; and most intervals are interpolated (the bound is
+    /// not vacuous). Normal mode interpolates nothing.
+    #[test]
+    fn interpolated_touches_keep_their_bound() {
+        let dims = BowlDimensions::NOMINAL;
+        let shape = crate::tool::ContactShape::Pad { radius_mm: 38.0 };
+        for (profile, rim_top) in [
+            (BowlProfile::new(dims).unwrap(), 0.0),
+            (flatless_profile(&dims).unwrap(), T1_RIM_TOP_FRACTION * dims.rim_width),
+        ] {
+            for deg in [20.0f64, 30.0, 45.0] {
+                let theta = deg.to_radians();
+                let cp = ContactPath::new(
+                    SurfacePath::new(profile, rim_top),
+                    OrientationMode::World,
+                    theta,
+                    shape,
+                    10.0,
+                )
+                .unwrap();
+                let r = ry(pitch_for(OrientationMode::World, theta, 0.0));
+                let w: Vector3<f64> = r.column(2).into_owned();
+                let (mut used, mut all) = (0, 0);
+                for piece in cp.pieces.iter().filter(|p| p.kind == PieceKind::Surface) {
+                    for i in 0..piece.param.len() - 1 {
+                        all += 1;
+                        if !piece.interpolated.get(i).copied().unwrap_or(false) {
+                            continue;
+                        }
+                        used += 1;
+                        let (a, b) = piece.interval(i);
+                        let bound = hermite_gap_bound(&profile, &w, shape, &a, &b).unwrap();
+                        assert!(bound <= INTERPOLATION_TOLERANCE_MM, "{bound}");
+                        for k in 0..=8 {
+                            let x = k as f64 / 8.0;
+                            let at = TableSpot { i, x };
+                            let (tcp, _) = piece.interpolate(at).unwrap();
+                            assert_eq!(tcp, hermite_point(&a, &b, x));
+                            let pose = arm::pose::pose_from_parts(&r, tcp);
+                            let d = pad_signed_distance(&profile, &pose, 38.0, 720);
+                            assert!(
+                                d.abs() <= bound + 1e-9,
+                                "{deg}° interval {i} x {x}: {d} mm against the bound {bound}"
+                            );
+                        }
+                    }
+                }
+                assert!(used * 10 > all * 8, "{deg}°: {used} of {all} interpolated");
+            }
+        }
+        let profile = BowlProfile::new(dims).unwrap();
+        let cp = ContactPath::new(
+            SurfacePath::new(profile, 0.0),
+            OrientationMode::Normal,
+            30f64.to_radians(),
+            shape,
+            10.0,
+        )
+        .unwrap();
+        assert!(cp.pieces.iter().all(|p| p.interpolated.iter().all(|i| !i)));
     }
 
     /// Property (world mode): the pad touches with its upper rim point on the steep wall
