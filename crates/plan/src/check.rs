@@ -37,9 +37,14 @@
 //!   BTU) is checked by the exact distance of its centre ([`BowlProfile::closest`]):
 //!   the gap's first-order distance is tenths of a millimetre off a ball radius
 //!   away. Samples whose tool lies wholly above the rim plane are clear without
-//!   evaluation. The pad's face is not checked against the rim's inside edge between
-//!   its rim points (a pad pressed 0.3 mm onto the edge at Trajectory 1's pivot
-//!   passes); the contact solver places it exactly there.
+//!   evaluation.
+//! - **The pad's face against the rim's inside edge**, exactly: the edge is convex, so
+//!   the face can cut it between the sampled rim points (before this check a pad
+//!   pressed 0.29 mm onto the edge at Trajectory 1's pivot passed). On every sample
+//!   whose pad is within reach of the edge circle, [`edge_behind_face`] finds the
+//!   edge point deepest behind the face within the pad's footprint (to 1e-9 mm); it
+//!   must be no deeper than the contact allowance (0 off contact, 0.01 mm in it).
+//!   Evaluated on every such sample in both [`Evaluation`]s.
 //!
 //!   Points are certified rather than evaluated while they provably stay clear: with
 //!   `m = min(A, H)` (the wall ellipse's semi-axes) and `ρ = √(u² + v²)`,
@@ -470,6 +475,144 @@ fn check_singularity(
     first_sing
 }
 
+/// How far outside the pad's footprint (mm) an edge point may lie and still be
+/// counted under the pad by [`edge_behind_face`]: its footprint test resolves to this.
+pub const EDGE_FOOTPRINT_TOLERANCE_MM: f64 = 1e-9;
+
+/// Where the rim's inside edge lies deepest behind a pad's face: the least
+/// `δ(ψ) = (K(ψ) − C)·u` over the edge points `K(ψ) = (R cos ψ, R sin ψ, H)` (bowl
+/// frame, R the rim radius, H the depth) whose projection onto the pad's plane lies
+/// in the disc (in-plane distance `w(ψ) ≤ ρ` from the centre C, to
+/// [`EDGE_FOOTPRINT_TOLERANCE_MM`]; u the pad's unit normal, from the pad into the
+/// work) and which lie at most `slab_mm` behind the face (`δ ≥ −slab_mm`: deeper,
+/// the edge is behind the pad itself, among the bodies the body check covers).
+/// Returns `(δ, ψ)` when that least `δ` is negative (the edge is behind the face: the
+/// pad cuts the rim's corner by `−δ` mm), `None` when no such edge point exists.
+///
+/// Method, exact but for the footprint's resolution: `δ` is the sinusoid
+/// `a cos ψ + b sin ψ + e` (`a = R u_x`, `b = R u_y`, `e = (H − C_z)u_z − C_x u_x −
+/// C_y u_y`), least at ψ* with `(cos ψ*, sin ψ*) ∝ −(u_x, u_y)`, `δ(ψ* ± t) =
+/// e − |(a, b)| cos t`, increasing from there on both sides, so on each side the least `δ` over the footprint is at the
+/// first point from ψ* (among those with `−slab ≤ δ < 0`, a closed-form arc) that
+/// lies in the footprint. `f(ψ) = w² − ρ² = |K − C|² − δ² − ρ²` is a trigonometric
+/// polynomial of degree 2, `A₀ + A₁cos ψ + B₁sin ψ + A₂cos 2ψ + B₂sin 2ψ`, so
+/// `|f''| ≤ M = |A₁| + |B₁| + 4(|A₂| + |B₂|)`, and from a point outside the footprint
+/// `f(ψ + t) ≥ f + f′t − Mt²/2` is positive until
+/// `t = (f′ + √(f′² + 2Mf))/M`: each side is marched by such steps, none of which can
+/// pass over a footprint point, until `w ≤ ρ + tolerance` or the arc ends. A pad away
+/// from the rim is rejected first by the distance from C to the edge circle (one
+/// square root).
+pub fn edge_behind_face(
+    profile: &BowlProfile,
+    c: &Vector3<f64>,
+    u: &Vector3<f64>,
+    rho: f64,
+    slab_mm: f64,
+) -> Option<(f64, f64)> {
+    let (big_r, h) = (profile.rim_radius(), profile.depth());
+    let rc = c.x.hypot(c.y);
+    let dz = h - c.z;
+    // An edge point under the pad's slab is within √(ρ² + slab²) of C.
+    let near2 = (rc - big_r) * (rc - big_r) + dz * dz;
+    if near2.is_nan() || near2 > rho * rho + slab_mm * slab_mm {
+        return None;
+    }
+    let (a, b) = (big_r * u.x, big_r * u.y);
+    let e = dz * u.z - c.x * u.x - c.y * u.y;
+    let amp = a.hypot(b);
+    // δ over the circle lies in [e − amp, e + amp]; the arc of interest has
+    // −slab ≤ δ < 0, i.e. cos(ψ − ψ*) between (e + slab)/amp and e/amp.
+    let least = e - amp;
+    if least.is_nan() || least >= 0.0 || amp <= 0.0 {
+        return None;
+    }
+    let psi_star = (-b).atan2(-a);
+    let from = if e - amp >= -slab_mm {
+        0.0
+    } else {
+        ((e + slab_mm) / amp).clamp(-1.0, 1.0).acos()
+    };
+    let to = (e / amp).clamp(-1.0, 1.0).acos();
+    // The window of ψ with |K(ψ) − C|² = R² + r_C² + dz² − 2R·r_C·cos(ψ − ψ_C) within
+    // the slab's reach: each side's arc is marched only where it overlaps it.
+    let reach2 = rho * rho + slab_mm * slab_mm;
+    let psi_c = c.y.atan2(c.x);
+    let cos_half = (big_r * big_r + rc * rc + dz * dz - reach2) / (2.0 * big_r * rc);
+    let half = if 2.0 * big_r * rc > 1e-12 && cos_half > -1.0 {
+        cos_half.min(1.0).acos()
+    } else {
+        PI
+    };
+    // f = w² − ρ² as a trigonometric polynomial.
+    let a0 = big_r * big_r + rc * rc + dz * dz - rho * rho - e * e - 0.5 * (a * a + b * b);
+    let (a1, b1) = (
+        -2.0 * big_r * c.x - 2.0 * a * e,
+        -2.0 * big_r * c.y - 2.0 * b * e,
+    );
+    let (a2, b2) = (-0.5 * (a * a - b * b), -a * b);
+    let bend = a1.abs() + b1.abs() + 4.0 * (a2.abs() + b2.abs());
+    let tol = 2.0 * rho * EDGE_FOOTPRINT_TOLERANCE_MM;
+    let f_and_slope = |psi: f64| {
+        let (s1, c1) = arm::math::sin_cos(psi);
+        let (s2, c2) = (2.0 * s1 * c1, c1 * c1 - s1 * s1);
+        (
+            a0 + a1 * c1 + b1 * s1 + a2 * c2 + b2 * s2,
+            -a1 * s1 + b1 * c1 - 2.0 * a2 * s2 + 2.0 * b2 * c2,
+        )
+    };
+    let mut best: Option<(f64, f64)> = None;
+    // (side, t from, t to) with ψ = ψ* + side·t: the overlaps of each side's arc
+    // [from, to] with the window, whose centre lies at t = side·(ψ_C − ψ*) (mod 2π).
+    let mut runs: [(f64, f64, f64); 6] = [(0.0, 1.0, 0.0); 6];
+    let mut n_runs = 0;
+    for side in [1.0f64, -1.0] {
+        let centre = side * (psi_c - psi_star);
+        for k in [-1.0, 0.0, 1.0] {
+            let m = centre + k * std::f64::consts::TAU;
+            let (lo, hi) = (from.max(m - half), to.min(m + half));
+            if lo <= hi && n_runs < runs.len() {
+                runs[n_runs] = (side, lo, hi);
+                n_runs += 1;
+            }
+        }
+    }
+    for &(side, from, to) in &runs[..n_runs] {
+        let mut t = from;
+        while t <= to {
+            let psi = psi_star + side * t;
+            let (f, slope) = f_and_slope(psi);
+            if f <= tol {
+                let d = e - amp * t.cos();
+                if d < 0.0 && best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, psi));
+                }
+                break;
+            }
+            // Along this side f changes at `side · slope` per radian.
+            let g1 = side * slope;
+            let step = if bend > 0.0 {
+                (g1 + (g1 * g1 + 2.0 * bend * f).sqrt()) / bend
+            } else if g1 < 0.0 {
+                -f / g1
+            } else {
+                f64::INFINITY
+            };
+            // A step below the representable spacing of t cannot make progress: the
+            // footprint's edge is grazed here to within the rounding of ψ.
+            let next = t + step;
+            if next.is_nan() || next <= t {
+                let d = e - amp * t.cos();
+                if d < 0.0 && best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, psi));
+                }
+                break;
+            }
+            t = next;
+        }
+    }
+    best
+}
+
 /// [`crate::surface::gap_lower_bound`] (module docs, "Tool clearance").
 #[inline]
 fn clearance_lower_bound(p: &BowlProfile, q: &Vector3<f64>) -> f64 {
@@ -577,6 +720,18 @@ fn check_clearance(
     };
     let n_pad = points.len();
     let n_pad_groups = groups.len();
+    let pad_radius = match tool.contact {
+        ContactShape::Pad { radius_mm } => Some(radius_mm),
+        ContactShape::Ball { .. } => None,
+    };
+    // The pad's own thickness: the face to the nearest body behind it (deeper, the
+    // edge is among the bodies, which their check covers).
+    let edge_slab = tool
+        .bodies
+        .iter()
+        .map(|b| b.from_mm)
+        .fold(f64::INFINITY, f64::min)
+        .min(tool.contact_radius_mm());
     let body_ring = unit_ring(8);
     for (k, b) in tool.bodies.iter().enumerate() {
         for along in [b.from_mm, b.to_mm] {
@@ -624,6 +779,53 @@ fn check_clearance(
         }
         if s.motion == Motion::Hold || s.mirror_of.is_some() {
             continue;
+        }
+        if let Some(rho) = pad_radius {
+            let tcp = s.sp_mm - origin;
+            let [yaw, pitch, roll] = s.yaw_pitch_roll;
+            // Only the pressing direction is needed; the full rotation is computed below
+            // only where the rim's edge is near (the reject inside needs just the centre).
+            let near_edge = {
+                let rc = tcp.x.hypot(tcp.y);
+                let (dr, dz) = (rc - nominal.rim_radius(), h - tcp.z);
+                dr * dr + dz * dz <= rho * rho + edge_slab * edge_slab
+            };
+            if near_edge {
+                let m = match frame {
+                    Some((ypr, m)) if ypr == s.yaw_pitch_roll => m,
+                    _ => {
+                        let m = *rotation_from_yaw_pitch_roll(yaw, pitch, roll).matrix();
+                        frame = Some((s.yaw_pitch_roll, m));
+                        m
+                    }
+                };
+                let u: Vector3<f64> = m.column(0).into();
+                let allowed = if s.expected_contact {
+                    -CONTACT_TOLERANCE_MM
+                } else {
+                    0.0
+                };
+                if let Some((d, psi)) = edge_behind_face(nominal, &tcp, &u, rho, edge_slab) {
+                    if s.expected_contact && d < report.worst_contact_gap_mm {
+                        report.worst_contact_gap_mm = d;
+                    }
+                    if d < allowed && first_clear.is_none() {
+                        first_clear = Some(fail(
+                            CheckKind::ToolClearance,
+                            s.time_s,
+                            s.pose(),
+                            s.azimuth_rad,
+                            d,
+                            allowed,
+                            allowed - d,
+                            format!(
+                                "the {} pad's face is {:.4} mm behind the rim's inside edge (at the edge's azimuth {psi:.4} rad, bowl frame), between its checked rim points",
+                                tool.name, -d
+                            ),
+                        ));
+                    }
+                }
+            }
         }
         let motion = |g: usize| moved_mm + groups[g].lever * turned_rad;
         let body_floor = report.least_body_clearance.0.max(0.0) + CERTIFICATE_SLACK_MM;
@@ -831,6 +1033,73 @@ mod tests {
                 prop_assert!((lb - lq).abs() <= (q - p).norm() + 1e-9, "{p} {q}: {lb} {lq}");
             }
         }
+    }
+
+    /// Property: [`edge_behind_face`] finds what a dense scan of the edge circle finds
+    /// (the least `(K − C)·u` over edge points in the footprint and the slab, 400 000
+    /// points around the circle, then the best one's neighbourhood scanned finer), on
+    /// pads near the rim at many positions and tilts; and nothing where the scan finds
+    /// nothing behind the face.
+    #[test]
+    fn the_edge_depth_is_the_dense_scans() {
+        let prof = BowlProfile::new(BowlDimensions::NOMINAL).unwrap();
+        let (big_r, h) = (prof.rim_radius(), prof.depth());
+        let (rho, slab) = (38.0, 12.0);
+        let scan = |c: &Vector3<f64>, u: &Vector3<f64>, lo: f64, hi: f64, n: usize| {
+            let mut best: Option<(f64, f64)> = None;
+            for i in 0..=n {
+                let psi = lo + (hi - lo) * i as f64 / n as f64;
+                let k = Vector3::new(big_r * psi.cos(), big_r * psi.sin(), h);
+                let d = k - c;
+                let delta = d.dot(u);
+                let w = (d - u * delta).norm();
+                if w <= rho && delta >= -slab && delta < 0.0 && best.is_none_or(|b| delta < b.0) {
+                    best = Some((delta, psi));
+                }
+            }
+            best
+        };
+        let mut compared = 0;
+        for az in [0.0f64, 0.7, -2.0] {
+            for tilt_deg in [10.0f64, 30.0, 45.0, 70.0, 89.0] {
+                for yaw_deg in [0.0f64, 20.0, -50.0] {
+                    for (dr, dz) in [
+                        (-30.0, -5.0),
+                        (-20.0, 2.0),
+                        (-10.0, 10.0),
+                        (5.0, 3.0),
+                        (-35.0, -15.0),
+                    ] {
+                        let t = tilt_deg.to_radians();
+                        let yw = az + yaw_deg.to_radians();
+                        let u = Vector3::new(t.sin() * yw.cos(), t.sin() * yw.sin(), -t.cos());
+                        let c =
+                            Vector3::new((big_r + dr) * az.cos(), (big_r + dr) * az.sin(), h + dz);
+                        let got = edge_behind_face(&prof, &c, &u, rho, slab);
+                        let coarse = scan(&c, &u, -PI, PI, 400_000);
+                        match (got, coarse) {
+                            (None, None) => {}
+                            (Some((d, psi)), Some((ds, ps))) => {
+                                let step = std::f64::consts::TAU / 400_000.0;
+                                let fine = scan(&c, &u, ps - step, ps + step, 20_000).unwrap();
+                                assert!(d <= ds + 1e-9, "{c} {u}: {d} at {psi} vs scan {ds}");
+                                assert!((d - fine.0).abs() < 1e-6, "{c} {u}: {d} vs {fine:?}");
+                                compared += 1;
+                            }
+                            (g, sc) => {
+                                // Only a sliver thinner than the scan's spacing may differ.
+                                let d = g.or(sc).unwrap().0;
+                                assert!(d > -1e-4, "{c} {u}: {g:?} vs scan {sc:?}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            compared > 20,
+            "{compared} poses with the edge behind the face"
+        );
     }
 
     /// Property: the bound is tight where the certificates need it: on a nominal

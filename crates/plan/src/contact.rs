@@ -562,7 +562,11 @@ pub fn hermite_gap_bound(
     let foot = |c: &Vector3<f64>| {
         let r = c.x.hypot(c.y);
         let f = profile.closest(r, c.z);
-        let (cr, sr) = if r > 0.0 { (c.x / r, c.y / r) } else { (1.0, 0.0) };
+        let (cr, sr) = if r > 0.0 {
+            (c.x / r, c.y / r)
+        } else {
+            (1.0, 0.0)
+        };
         (
             Vector3::new(f.normal_r * cr, f.normal_r * sr, f.normal_z),
             f.signed_distance.abs() + TOUCH_ACCURACY_MM,

@@ -60,8 +60,8 @@ impl RunIk {
     /// ([`AnalyticIk::new`]: the A465's DH pattern) with its default wrist hold.
     pub fn new(arm: &SerialArm, ik: AnalyticIk) -> RunIk {
         // The frames the arm caches, composed from its public poses by the same calls.
-        let prefix = Frame::from_pose_snapped(arm.base())
-            .compose(&Frame::from_pose_snapped(arm.shoulder()));
+        let prefix =
+            Frame::from_pose_snapped(arm.base()).compose(&Frame::from_pose_snapped(arm.shoulder()));
         let suffix =
             Frame::from_pose_snapped(arm.flange()).compose(&Frame::from_pose_snapped(arm.tool()));
         let links = arm.links();
@@ -198,21 +198,14 @@ impl RunIk {
         let s5 = (q02 * q02 + q12 * q12).sqrt();
         // The default solver holds θ₄ only at the singularity itself (hold = the
         // singular sine), where it keeps the previous θ₄: the solver's case.
-        if !(s5 > WRIST_SINGULAR_SIN) {
+        if s5.is_nan() || s5 <= WRIST_SINGULAR_SIN {
             return None;
         }
         let (theta4, theta5, theta6) = (atan2(-q12, -q02), atan2(s5, q22), atan2(-q21, q20));
         let kin = if label.wrist == Wrist::NoFlip {
             JointVector::from([theta1, theta2, theta3, theta4, theta5, theta6])
         } else {
-            JointVector::from([
-                theta1,
-                theta2,
-                theta3,
-                theta4 + PI,
-                -theta5,
-                theta6 + PI,
-            ])
+            JointVector::from([theta1, theta2, theta3, theta4 + PI, -theta5, theta6 + PI])
         };
         let user = arm.to_user(&kin);
         arm.within_limits(&user).then_some(user)
@@ -272,9 +265,18 @@ mod tests {
         let arm = cell.arm();
         let ik = AnalyticIk::new(&arm).unwrap();
         for (kind, orientation) in [
-            (crate::TrajectoryKind::Thesis2, crate::OrientationMode::World),
-            (crate::TrajectoryKind::Thesis2, crate::OrientationMode::Normal),
-            (crate::TrajectoryKind::Thesis1, crate::OrientationMode::World),
+            (
+                crate::TrajectoryKind::Thesis2,
+                crate::OrientationMode::World,
+            ),
+            (
+                crate::TrajectoryKind::Thesis2,
+                crate::OrientationMode::Normal,
+            ),
+            (
+                crate::TrajectoryKind::Thesis1,
+                crate::OrientationMode::World,
+            ),
         ] {
             let req = crate::PlanRequest {
                 kind,
@@ -290,7 +292,9 @@ mod tests {
                     continue;
                 }
                 let pose = s.pose().to_pose();
-                let q = ik.solve_label(&arm, &pose, label, &w[0].joints_rad).unwrap();
+                let q = ik
+                    .solve_label(&arm, &pose, label, &w[0].joints_rad)
+                    .unwrap();
                 assert_eq!(q.joints_rad, s.joints_rad, "{kind:?} t {}", s.time_s);
                 checked += 1;
             }

@@ -160,6 +160,7 @@ impl Piece {
     }
 
     /// Parameter at S_p path length `l` (linear in the dense table).
+    #[cfg(test)]
     fn param_at(&self, l: f64) -> f64 {
         let (at, exact) = self.locate(l);
         self.param_at_spot(at, exact)
@@ -1550,7 +1551,10 @@ mod tests {
         let shape = crate::tool::ContactShape::Pad { radius_mm: 38.0 };
         for (profile, rim_top) in [
             (BowlProfile::new(dims).unwrap(), 0.0),
-            (flatless_profile(&dims).unwrap(), T1_RIM_TOP_FRACTION * dims.rim_width),
+            (
+                flatless_profile(&dims).unwrap(),
+                T1_RIM_TOP_FRACTION * dims.rim_width,
+            ),
         ] {
             for deg in [20.0f64, 30.0, 45.0] {
                 let theta = deg.to_radians();

@@ -221,3 +221,70 @@ fn a_clearance_violation_between_certified_samples_is_caught() {
     }
     assert!(pushed >= 8, "{pushed} samples pushed in");
 }
+
+/// Property (the rim's inside edge against the pad's face, issue #5): on Trajectory 1
+/// at 30° the pad slides its face over the edge. A contact sample pushed 0.2 mm further
+/// along the pressing direction there puts the edge 0.2 mm behind the face (the exact
+/// pad signed distance, which measures the edge point in the pad's meridian plane,
+/// says so independently) while the 16 sampled rim points and the centre, all the
+/// clearance check used to look at, stay within the contact allowance. Both the
+/// certified and the exhaustive check now refuse it: the tool clearance check, at
+/// that sample's time, by the edge's depth behind the face.
+#[test]
+fn the_pad_cutting_the_rims_edge_between_its_rim_points_is_refused() {
+    let cell = Cell::default();
+    let req = PlanRequest {
+        kind: TrajectoryKind::Thesis1,
+        ..PlanRequest::default()
+    };
+    let p = plan(&cell, &req).unwrap();
+    let profile = cell.profile().unwrap();
+    let origin = cell.bowl_origin_mm();
+    let push = 0.2;
+    let ring = plan::contact::unit_ring(16);
+    let mut found = None;
+    for (k, s) in p.samples.iter().enumerate() {
+        if !s.expected_contact || s.mirror_of.is_some() {
+            continue;
+        }
+        let [y, pi, r] = s.yaw_pitch_roll;
+        let m = *arm::pose::rotation_from_yaw_pitch_roll(y, pi, r).matrix();
+        let (u, e1, e2): (Vector3<f64>, Vector3<f64>, Vector3<f64>) =
+            (m.column(0).into(), m.column(1).into(), m.column(2).into());
+        let tcp = s.sp_mm - origin + u * push;
+        let Some((depth, _)) = plan::check::edge_behind_face(&profile, &tcp, &u, 38.0, 12.0) else {
+            continue;
+        };
+        let (old, _) = plan::contact::tool_contact_gap_on_ring(
+            &profile,
+            cell.tool.contact,
+            &tcp,
+            &e1,
+            &e2,
+            &ring,
+        );
+        if depth < -0.15 && old >= -plan::check::CONTACT_TOLERANCE_MM {
+            found = Some((k, u, depth, tcp, m));
+            break;
+        }
+    }
+    let (k, u, depth, tcp, m) = found.expect("a contact sample with the face over the edge");
+    let pose = arm::pose::pose_from_parts(&m, tcp);
+    let exact = plan::contact::pad_signed_distance(&profile, &pose, 38.0, 720);
+    assert!(exact < -0.15, "exact pad signed distance {exact}");
+    assert!(
+        (depth + push).abs() < 0.05,
+        "edge {depth} mm behind the face"
+    );
+    let mut samples = p.samples.clone();
+    samples[k].sp_mm += u * push;
+    let (c, e) = both(&cell, &req.limits, &samples);
+    assert_eq!(c, e);
+    let err = c.unwrap_err();
+    let f = err.check().unwrap();
+    assert_eq!(f.check, plan::CheckKind::ToolClearance, "{err}");
+    assert_eq!(f.time_s, p.samples[k].time_s, "{err}");
+    assert!((f.measured - depth).abs() < 1e-9, "{err}");
+    assert!(f.detail.contains("rim's inside edge"), "{err}");
+    assert!((f.by - (-depth - plan::check::CONTACT_TOLERANCE_MM)).abs() < 1e-9);
+}
