@@ -15,6 +15,12 @@
 //! - `R₃₆` pre-multiplied by `Rx(π/2)` is `Rz(θ₄)·Ry(−θ₅)·Rz(θ₆)`, a Z-Y-Z Euler
 //!   product: its third column is (−c₄s₅, −s₄s₅, c₅) and third row (s₅c₆, −s₅s₆, c₅).
 //!
+//! The wrist centre and `R₃₆` come from the last DH frame `P⁻¹·T·S⁻¹` of the tool
+//! pose `T = (R, t)` (P = base·shoulder, S = flange·tool). Its rotation and the
+//! wrist centre's offset from `P⁻¹·t` depend on R alone: [`AnalyticIk::orient`]
+//! computes them once per rotation ([`OrientedIk`]), and every solve — the whole-pose
+//! [`AnalyticIk::solve`] included — goes through it, so there is one closed form.
+//!
 //! Labels: the elbow (at `A2(c₂, s₂)` in the arm plane) lies above the line from the
 //! shoulder to the wrist centre when `r·c₃ < 0` (the signed distance of the elbow
 //! from that line is `−A2 D4 c₃ r / |p|` in its vertical component), so Up takes
@@ -24,7 +30,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use std::fmt;
 use std::str::FromStr;
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use crate::math::{atan2, sin_cos};
 use crate::model::{Frame, JOINT_COUNT, JointVector, SerialArm, wrap_angle};
@@ -438,26 +444,17 @@ impl AnalyticIk {
     ///
     /// `previous_rad` (user joints) resolves the singular cases: on the joint-1
     /// axis joint 1 is kept, at the wrist singularity joint 4 is kept.
+    ///
+    /// The same as [`Self::orient`]`(arm, &target.rotation)` followed by
+    /// [`OrientedIk::solve_all`] at `target`'s translation.
     pub fn solve_all(
         &self,
         arm: &SerialArm,
         target: &Pose,
         previous_rad: &JointVector,
     ) -> Result<[IkCandidate; 8], IkError> {
-        let shared = self.shared(arm, target, previous_rad)?;
-        let mut out = [IkCandidate {
-            label: Label::ALL[0],
-            joints_rad: JointVector::zeros(),
-            limit_excess_rad: JointVector::zeros(),
-        }; 8];
-        for (k, pair) in out.chunks_exact_mut(2).enumerate() {
-            let label = Label::ALL[2 * k];
-            let kin = self.arm_branch(&shared, label.reach, label.elbow);
-            for (w, c) in pair.iter_mut().enumerate() {
-                *c = candidate(arm, Label::ALL[2 * k + w], &kin[w]);
-            }
-        }
-        Ok(out)
+        self.orient(arm, &target.rotation)
+            .solve_all(&target.translation.vector, previous_rad)
     }
 
     /// The solution admitted by `stance`, within the limits and nearest to
@@ -469,6 +466,9 @@ impl AnalyticIk {
     /// wrist one of those. Each branch is computed by the same operations as in
     /// [`Self::solve_all`], so the answer equals
     /// `select(&solve_all(..)?, stance, previous_rad)` bit for bit, errors included.
+    ///
+    /// The same as [`Self::orient`]`(arm, &target.rotation)` followed by
+    /// [`OrientedIk::solve`] at `target`'s translation.
     pub fn solve(
         &self,
         arm: &SerialArm,
@@ -476,25 +476,8 @@ impl AnalyticIk {
         stance: Stance,
         previous_rad: &JointVector,
     ) -> Result<IkSolution, IkError> {
-        let shared = self.shared(arm, target, previous_rad)?;
-        // The first admitted label in the order of Label::ALL seeds the choice, so
-        // there is always a nearest candidate to report without an Option.
-        let first = stance.first_admitted();
-        let mut branch = first.index() / 2;
-        let mut kin = self.arm_branch(&shared, first.reach, first.elbow);
-        let mut pick = Pick::new(candidate(arm, first, &kin[first.index() % 2]), previous_rad);
-        for k in first.index() + 1..Label::ALL.len() {
-            let label = Label::ALL[k];
-            if !stance.admits(label) {
-                continue;
-            }
-            if k / 2 != branch {
-                branch = k / 2;
-                kin = self.arm_branch(&shared, label.reach, label.elbow);
-            }
-            pick.offer(candidate(arm, label, &kin[k % 2]), previous_rad);
-        }
-        pick.finish(stance)
+        self.orient(arm, &target.rotation)
+            .solve(&target.translation.vector, stance, previous_rad)
     }
 
     /// The single branch `label`: [`Self::solve`] with [`Stance::exactly`]`(label)`,
@@ -511,28 +494,200 @@ impl AnalyticIk {
         self.solve(arm, target, Stance::exactly(label), previous_rad)
     }
 
-    /// Input checks and everything the branches of `target` share: the last DH
-    /// frame in the shoulder frame, the reach test, θ₁ of the Forward reach and
-    /// the atan2s of the elbow triangle.
-    fn shared(
+    /// The rotation-dependent part of the closed form for the tool rotation
+    /// `rotation` (world), to solve any number of tool positions at that rotation
+    /// with [`OrientedIk::solve`] (e.g. every sample of a straight line at a fixed
+    /// orientation).
+    ///
+    /// With `P = base·shoulder` and `S = flange·tool` (the arm's fixed transforms)
+    /// and `R` the tool rotation, the last DH frame of a tool pose `(R, t)` is
+    /// `P⁻¹·(R, t)·S⁻¹`: its rotation `R_w = P_R⁻¹·R·S_R⁻¹` and the wrist centre's
+    /// offset from `P⁻¹·t`, `P_R⁻¹·R·S⁻¹_t` (shoulder frame, mm), depend on `R`
+    /// alone and are computed here; everything else is per position. Both parts use
+    /// the operations [`Self::solve`] always used, so the oriented solver's answers
+    /// are [`Self::solve`]'s bit for bit (it is what [`Self::solve`] calls).
+    ///
+    /// Never fails: a non-finite rotation or an arm with other DH links than the
+    /// solver's is reported by each [`OrientedIk::solve`], in [`Self::solve`]'s order
+    /// of checks.
+    pub fn orient<'a>(&self, arm: &'a SerialArm, rotation: &UnitQuaternion<f64>) -> OrientedIk<'a> {
+        const ROTATION: [&str; 4] = [
+            "target quaternion i",
+            "target quaternion j",
+            "target quaternion k",
+            "target quaternion w",
+        ];
+        let invalid_rotation = ROTATION
+            .iter()
+            .zip(rotation.coords.iter())
+            .find(|(_, v)| !v.is_finite())
+            .map(|(&what, &value)| IkError::InvalidInput { what, value });
+        // Base, shoulder, flange and tool are read from `arm`, so one solver serves
+        // the arm with any tool or mounting. `Frame::compose` of `P⁻¹ ∘ T ∘ S⁻¹`,
+        // split into its rotation-only terms.
+        let prefix_inverse = arm.prefix.inverse();
+        let suffix_inverse = arm.suffix.inverse();
+        let shoulder_rotation = prefix_inverse.rotation * rotation.to_rotation_matrix().matrix();
+        OrientedIk {
+            arm,
+            rotation: *rotation,
+            invalid_rotation,
+            wrong_arm: arm.links() != &self.links,
+            a2: self.links[2].a_mm,
+            d4: self.links[3].d_mm,
+            wrist_hold_sin: self.wrist_hold_sin,
+            prefix_inverse,
+            wrist_rotation: shoulder_rotation * suffix_inverse.rotation,
+            wrist_offset: shoulder_rotation * suffix_inverse.translation,
+        }
+    }
+}
+
+/// The closed form of [`AnalyticIk`] prepared for one tool rotation on one arm
+/// ([`AnalyticIk::orient`]): solves tool positions at that rotation with only the
+/// per-position work (the wrist centre, the arm triangle and the wrist angles).
+#[derive(Clone, Copy, Debug)]
+pub struct OrientedIk<'a> {
+    /// The arm it was prepared on (its joint offsets and limits are read per solve).
+    arm: &'a SerialArm,
+    /// The tool rotation (world) it was prepared for.
+    rotation: UnitQuaternion<f64>,
+    /// The first non-finite quaternion component, reported by every solve.
+    invalid_rotation: Option<IkError>,
+    /// The arm's DH links differ from the solver's.
+    wrong_arm: bool,
+    /// `a₂` (upper arm) and `d₄` (forearm) of the DH chain, mm.
+    a2: f64,
+    d4: f64,
+    /// The solver's wrist hold ([`AnalyticIk::with_wrist_hold`]).
+    wrist_hold_sin: f64,
+    /// `P⁻¹ = (base·shoulder)⁻¹`, world → shoulder frame.
+    prefix_inverse: Frame,
+    /// `P_R⁻¹·R·S_R⁻¹`: the last DH frame's rotation in the shoulder frame.
+    wrist_rotation: Matrix3<f64>,
+    /// `P_R⁻¹·R·S⁻¹_t`: the wrist centre minus `P⁻¹·t` for a tool point `t`, mm,
+    /// shoulder frame.
+    wrist_offset: Vector3<f64>,
+}
+
+impl OrientedIk<'_> {
+    /// The tool rotation (world) this solver was prepared for.
+    pub fn rotation(&self) -> &UnitQuaternion<f64> {
+        &self.rotation
+    }
+
+    /// [`AnalyticIk::solve_all`] for the tool pose with this rotation and its tool
+    /// point at `position_mm` (world, mm): the same answers bit for bit.
+    pub fn solve_all(
         &self,
-        arm: &SerialArm,
-        target: &Pose,
+        position_mm: &Vector3<f64>,
         previous_rad: &JointVector,
-    ) -> Result<Shared, IkError> {
-        check_inputs(target, previous_rad)?;
-        if arm.links() != &self.links {
+    ) -> Result<[IkCandidate; 8], IkError> {
+        let shared = self.shared(position_mm, previous_rad)?;
+        let mut out = [IkCandidate {
+            label: Label::ALL[0],
+            joints_rad: JointVector::zeros(),
+            limit_excess_rad: JointVector::zeros(),
+        }; 8];
+        for (k, pair) in out.chunks_exact_mut(2).enumerate() {
+            let label = Label::ALL[2 * k];
+            let kin = self.arm_branch(&shared, label.reach, label.elbow);
+            for (w, c) in pair.iter_mut().enumerate() {
+                *c = candidate(self.arm, Label::ALL[2 * k + w], &kin[w]);
+            }
+        }
+        Ok(out)
+    }
+
+    /// [`AnalyticIk::solve`] for the tool pose with this rotation and its tool point
+    /// at `position_mm` (world, mm): the same answers bit for bit, errors included.
+    pub fn solve(
+        &self,
+        position_mm: &Vector3<f64>,
+        stance: Stance,
+        previous_rad: &JointVector,
+    ) -> Result<IkSolution, IkError> {
+        let shared = self.shared(position_mm, previous_rad)?;
+        // The first admitted label in the order of Label::ALL seeds the choice, so
+        // there is always a nearest candidate to report without an Option.
+        let first = stance.first_admitted();
+        let mut branch = first.index() / 2;
+        let mut kin = self.arm_branch(&shared, first.reach, first.elbow);
+        if stance == Stance::exactly(first) {
+            // One admitted branch: it is the nearest of all and the only one within
+            // limits, if it is, as `Pick` would find (the excess only on failure:
+            // `within_limits` is `limit_excess` all zero).
+            let user = self.arm.to_user(&kin[first.index() % 2]);
+            if self.arm.within_limits(&user) {
+                return Ok(IkSolution {
+                    label: first,
+                    joints_rad: user,
+                });
+            }
+            return Err(IkError::JointLimits {
+                stance,
+                nearest: first,
+                excess: LimitExcess {
+                    joints_rad: user,
+                    excess_rad: self.arm.limit_excess(&user),
+                },
+            });
+        }
+        let c = candidate(self.arm, first, &kin[first.index() % 2]);
+        let mut pick = Pick::new(c, previous_rad);
+        for k in first.index() + 1..Label::ALL.len() {
+            let label = Label::ALL[k];
+            if !stance.admits(label) {
+                continue;
+            }
+            if k / 2 != branch {
+                branch = k / 2;
+                kin = self.arm_branch(&shared, label.reach, label.elbow);
+            }
+            pick.offer(candidate(self.arm, label, &kin[k % 2]), previous_rad);
+        }
+        pick.finish(stance)
+    }
+
+    /// [`Self::solve`] with [`Stance::exactly`]`(label)`.
+    pub fn solve_label(
+        &self,
+        position_mm: &Vector3<f64>,
+        label: Label,
+        previous_rad: &JointVector,
+    ) -> Result<IkSolution, IkError> {
+        self.solve(position_mm, Stance::exactly(label), previous_rad)
+    }
+
+    /// Input checks and everything the branches of the tool point `t` share: the
+    /// wrist centre in the shoulder frame, the reach test, θ₁ of the Forward reach
+    /// and the atan2s of the elbow triangle.
+    #[inline(always)]
+    fn shared(&self, t: &Vector3<f64>, previous_rad: &JointVector) -> Result<Shared, IkError> {
+        // The solver's order of checks: target x, y, z, the quaternion, the previous
+        // joints, then the arm.
+        for (what, value) in ["target x", "target y", "target z"]
+            .into_iter()
+            .zip(t.iter())
+        {
+            if !value.is_finite() {
+                return Err(IkError::InvalidInput {
+                    what,
+                    value: *value,
+                });
+            }
+        }
+        if let Some(e) = self.invalid_rotation {
+            return Err(e);
+        }
+        check_previous(previous_rad)?;
+        if self.wrong_arm {
             return Err(IkError::WrongArm);
         }
-        // Base, shoulder, flange and tool are read from `arm` on every call, so one
-        // solver serves the arm with any tool or mounting.
-        let wrist = arm
-            .prefix
-            .inverse()
-            .compose(&Frame::from_pose(target))
-            .compose(&arm.suffix.inverse());
-        let (a2, d4) = (self.links[2].a_mm, self.links[3].d_mm);
-        let p = wrist.translation;
+        // The translation of `P⁻¹ ∘ T ∘ S⁻¹`, as `Frame::compose` computes it.
+        let at = self.prefix_inverse.translation + self.prefix_inverse.rotation * t;
+        let p = at + self.wrist_offset;
+        let (a2, d4) = (self.a2, self.d4);
         let distance = p.norm();
         let (min_mm, max_mm) = ((d4 - a2).abs(), d4 + a2);
         // 1e-9 mm of slack absorbs the rounding of the wrist-centre distance itself.
@@ -546,7 +701,7 @@ impl AnalyticIk {
         }
         // Only kinematic θ₁ and θ₄ of the previous joints are used (the singular
         // cases); each is the element of `arm.to_kinematic(previous_rad)`.
-        let offsets = arm.joint_offsets_rad();
+        let offsets = self.arm.joint_offsets_rad();
         let previous_theta1 = wrap_angle(previous_rad[0] + offsets[0]);
         let previous_theta4 = wrap_angle(previous_rad[3] + offsets[3]);
         let s3 = ((a2 * a2 + d4 * d4 - distance * distance) / (2.0 * a2 * d4)).clamp(-1.0, 1.0);
@@ -568,7 +723,6 @@ impl AnalyticIk {
         let elbow_plus = atan2(d4 * c3_abs, k1);
         let phi_forward = atan2(p.z, r_forward);
         Ok(Shared {
-            rotation: wrist.rotation,
             theta1_forward,
             s1f,
             c1f,
@@ -582,7 +736,7 @@ impl AnalyticIk {
 
     /// Kinematic joints of the arm branch (`reach`, `elbow`) with its (NoFlip,
     /// Flip) wrists.
-    #[inline]
+    #[inline(always)]
     fn arm_branch(&self, sh: &Shared, reach: Reach, elbow: Elbow) -> [JointVector; 2] {
         let (theta1, s1, c1, r, phi) = if reach == Reach::Back {
             (
@@ -622,7 +776,7 @@ impl AnalyticIk {
             c23,
             0.0,
         );
-        let m = r03.transpose() * sh.rotation;
+        let m = r03.transpose() * self.wrist_rotation;
         // Q = Rx(π/2)·R36: rows (m0, −m2, m1).
         let q = Matrix3::new(
             m[(0, 0)],
@@ -641,11 +795,9 @@ impl AnalyticIk {
     }
 }
 
-/// What the branches of one target share (see [`AnalyticIk::solve_all`]): angles
+/// What the branches of one target share (see [`OrientedIk::solve_all`]): angles
 /// in rad (kinematic), lengths in mm, frames the shoulder frame.
 struct Shared {
-    /// Rotation of the last DH frame in the shoulder frame.
-    rotation: Matrix3<f64>,
     /// θ₁ of the Forward reach, and its sine and cosine.
     theta1_forward: f64,
     s1f: f64,
@@ -726,7 +878,7 @@ impl Pick {
 /// wrist is folded back) and θ₄ keeps `previous_theta4` (kinematic). Below
 /// `hold_sin` (above the singularity) θ₄ is held too and `Ry(−θ₅)·Rz(θ₆)` is fitted
 /// to `M = Rz(−θ₄)·Q`: θ₅ from its third column, θ₆ from its second row.
-#[inline]
+#[inline(always)]
 fn wrist_angles(q: &Matrix3<f64>, previous_theta4: f64, hold_sin: f64) -> [(f64, f64, f64); 2] {
     // |Q02|, |Q12| ≤ 1, so the plain root cannot overflow and is cheaper than hypot.
     let s5 = (q[(0, 2)] * q[(0, 2)] + q[(1, 2)] * q[(1, 2)]).sqrt();
@@ -758,16 +910,8 @@ fn wrist_angles(q: &Matrix3<f64>, previous_theta4: f64, hold_sin: f64) -> [(f64,
     ]
 }
 
-fn check_inputs(target: &Pose, previous_rad: &JointVector) -> Result<(), IkError> {
-    const TARGET: [&str; 7] = [
-        "target x",
-        "target y",
-        "target z",
-        "target quaternion i",
-        "target quaternion j",
-        "target quaternion k",
-        "target quaternion w",
-    ];
+/// The previous joints' check of the solver's inputs (after the target's).
+fn check_previous(previous_rad: &JointVector) -> Result<(), IkError> {
     const PREVIOUS: [&str; JOINT_COUNT] = [
         "previous joint 1",
         "previous joint 2",
@@ -776,14 +920,6 @@ fn check_inputs(target: &Pose, previous_rad: &JointVector) -> Result<(), IkError
         "previous joint 5",
         "previous joint 6",
     ];
-    let t = target.translation.vector;
-    let q = target.rotation.coords;
-    let values = [t.x, t.y, t.z, q.x, q.y, q.z, q.w];
-    for (what, value) in TARGET.iter().zip(values) {
-        if !value.is_finite() {
-            return Err(IkError::InvalidInput { what, value });
-        }
-    }
     for (what, value) in PREVIOUS.iter().zip(previous_rad.iter()) {
         if !value.is_finite() {
             return Err(IkError::InvalidInput {

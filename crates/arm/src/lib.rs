@@ -33,7 +33,9 @@ pub mod robot_file;
 pub mod urdf;
 pub mod wrench;
 
-pub use ik::{AnalyticIk, Elbow, IkCandidate, IkError, IkSolution, Label, Reach, Stance, Wrist};
+pub use ik::{
+    AnalyticIk, Elbow, IkCandidate, IkError, IkSolution, Label, OrientedIk, Reach, Stance, Wrist,
+};
 pub use kinematics::{SingularityMeasure, forward_kinematics, jacobian, singularity_measure};
 pub use model::{JOINT_COUNT, JointLimit, JointVector, SerialArm};
 pub use pose::{Pose, WorldCoordinates};

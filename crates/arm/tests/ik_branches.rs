@@ -176,3 +176,91 @@ fn the_generated_targets_reach_every_outcome() {
         assert!((all[0].joints_rad[j] - q[j]).abs() < 1e-9, "{s:?}: {all:?}");
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn an_oriented_solver_kept_along_a_run_answers_as_each_poses_solve(
+        q in joints_around_limits(),
+        previous in joints_around_limits(),
+        steps in proptest::collection::vec((-40.0f64..40.0, -40.0f64..40.0, -40.0f64..40.0), 1..8),
+        hold in prop_oneof![Just(0.0), Just(0.05)],
+        nan_at in prop_oneof![6 => Just(None), 1 => (0usize..3).prop_map(Some)],
+    ) {
+        // Protects AnalyticIk::orient / OrientedIk: one prepared rotation reused for
+        // a run of tool positions (what the planner does along a line) gives, for
+        // every position, exactly (bit for bit, errors included) what solving the
+        // whole pose from scratch gives, for every stance and for all eight.
+        let arm = SerialArm::crs_a465();
+        let ik = AnalyticIk::new(&arm).unwrap().with_wrist_hold(hold);
+        let start = forward_kinematics(&arm, &q);
+        let oriented = ik.orient(&arm, &start.rotation);
+        prop_assert_eq!(oriented.rotation(), &start.rotation);
+        let mut t = start.translation.vector;
+        for (i, &(dx, dy, dz)) in steps.iter().enumerate() {
+            t += Vector3::new(dx, dy, dz);
+            let mut p = t;
+            if let (Some(j), true) = (nan_at, i == 0) {
+                p[j] = f64::NAN;
+            }
+            let pose = Pose::from_parts(Translation3::from(p), start.rotation);
+            let all = ik.solve_all(&arm, &pose, &previous);
+            prop_assert_eq!(format!("{:?}", oriented.solve_all(&p, &previous)), format!("{all:?}"));
+            for stance in all_stances() {
+                let whole = ik.solve(&arm, &pose, stance, &previous);
+                prop_assert_eq!(bits(&oriented.solve(&p, stance, &previous)), bits(&whole));
+            }
+            for label in Label::ALL {
+                let whole = ik.solve_label(&arm, &pose, label, &previous);
+                prop_assert_eq!(bits(&oriented.solve_label(&p, label, &previous)), bits(&whole));
+            }
+        }
+    }
+}
+
+#[test]
+fn an_oriented_solver_reports_a_bad_rotation_and_a_wrong_arm_in_the_solvers_order() {
+    // Protects the error order of OrientedIk::solve, which checks at each solve what
+    // AnalyticIk::orient recorded: a NaN position component before a NaN rotation,
+    // that before a NaN previous joint, the arm last.
+    let arm = SerialArm::crs_a465();
+    let ik = AnalyticIk::new(&arm).unwrap();
+    let mut rotation = forward_kinematics(&arm, arm.ready_position()).rotation;
+    rotation.as_mut_unchecked().coords[2] = f64::NAN;
+    let oriented = ik.orient(&arm, &rotation);
+    let p = Vector3::new(400.0, 0.0, 300.0);
+    let ready = *arm.ready_position();
+    let what = |r: Result<IkSolution, IkError>| match r {
+        Err(IkError::InvalidInput { what, .. }) => what,
+        other => panic!("expected invalid input, got {other:?}"),
+    };
+    assert_eq!(
+        what(oriented.solve(&p, Stance::FREE, &ready)),
+        "target quaternion k"
+    );
+    let mut bad = p;
+    bad[1] = f64::INFINITY;
+    assert_eq!(what(oriented.solve(&bad, Stance::FREE, &ready)), "target y");
+    let pose = Pose::from_parts(Translation3::from(bad), rotation);
+    assert_eq!(
+        bits(&oriented.solve(&bad, Stance::FREE, &ready)),
+        bits(&ik.solve(&arm, &pose, Stance::FREE, &ready))
+    );
+    // A different DH chain is refused, after the inputs.
+    let mut d = arm::model::a465_description();
+    d.links[2].a_mm += 1.0;
+    let other = SerialArm::new(d).unwrap();
+    let good = forward_kinematics(&arm, &ready).rotation;
+    let on_other = ik.orient(&other, &good);
+    assert_eq!(
+        on_other.solve(&p, Stance::FREE, &ready),
+        Err(IkError::WrongArm)
+    );
+    let mut nan_prev = ready;
+    nan_prev[2] = f64::NAN;
+    assert_eq!(
+        what(on_other.solve(&p, Stance::FREE, &nan_prev)),
+        "previous joint 3"
+    );
+}

@@ -10,8 +10,7 @@
 //!   (what to plan: kind, angle, orientation mode, timeline, limits);
 //! - algorithms: [`surface`] (the path on the profile, arc length, gap function),
 //!   [`contact`] (where the pad centre S_p must be to just touch the surface),
-//!   [`timing`] (quintic blends), [`run_ik`] (the stance's IK along a Cartesian
-//!   run), [`trajectory`] (segments → samples, the entry point [`plan()`]), [`check`] (IK with one stance, joint limits, speed, acceleration,
+//!   [`timing`] (quintic blends), [`trajectory`] (segments → samples, the entry point [`plan()`]), [`check`] (IK with one stance, joint limits, speed, acceleration,
 //!   singularity, tool clearance);
 //! - data: [`samples`] (samples, events, report, CSV).
 //!
@@ -25,7 +24,6 @@ pub mod contact;
 pub mod error;
 pub mod layout;
 pub mod request;
-pub mod run_ik;
 pub mod samples;
 pub mod surface;
 pub mod timing;

@@ -42,11 +42,11 @@
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use arm::{
-    AnalyticIk, IkError, JointVector, Label, Pose, SerialArm, Stance, WorldCoordinates,
+    AnalyticIk, IkError, JointVector, Label, OrientedIk, SerialArm, Stance, WorldCoordinates,
     forward_kinematics,
 };
 use cell::BowlProfile;
-use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 use crate::check::{self, fail};
 use crate::contact::{
@@ -56,7 +56,6 @@ use crate::contact::{
 use crate::error::{CheckKind, PlanError};
 use crate::layout::Cell;
 use crate::request::{OrientationMode, PlanRequest, TrajectoryKind};
-use crate::run_ik::RunIk;
 use crate::samples::{Event, Motion, Plan, Sample};
 use crate::surface::{PathPiece, SurfacePath, flatless_profile};
 use crate::timing::{quintic, quintic_duration};
@@ -700,15 +699,13 @@ impl ContactPath {
 /// Sequential sample builder: owns the arm, the IK and the previous joints.
 struct Builder<'a> {
     cell: &'a Cell,
-    arm: SerialArm,
+    arm: &'a SerialArm,
     ik: AnalyticIk,
-    /// `ik`'s answers for the Cartesian samples, the rotation-only work shared along a
-    /// run ([`crate::run_ik`]).
-    run_ik: RunIk,
-    /// The tool rotation of the last Cartesian sample: the bits of (yaw, pitch) (so
-    /// −0 and 0 stay apart) and its quaternion
-    /// as [`WorldCoordinates::to_pose`] computes it (roll is 0).
-    last_rotation: Option<([u64; 2], UnitQuaternion<f64>)>,
+    /// `ik` prepared for the tool rotation of the last Cartesian sample
+    /// ([`AnalyticIk::orient`]: the rotation-only work shared along a run), keyed by
+    /// the bits of its (yaw, pitch) (so −0 and 0 stay apart; roll is 0). Its rotation
+    /// is the quaternion [`WorldCoordinates::to_pose`] computes.
+    oriented: Option<([u64; 2], OrientedIk<'a>)>,
     /// The branch every Cartesian sample is solved in (fixed by the pre-approach pose).
     stance: Label,
     dt: f64,
@@ -723,7 +720,7 @@ impl Builder<'_> {
     }
 
     fn push_joints(&mut self, q: JointVector, motion: Motion, event: Option<Event>) {
-        let pose = forward_kinematics(&self.arm, &q);
+        let pose = forward_kinematics(self.arm, &q);
         let w = WorldCoordinates::from_pose(&pose);
         self.samples.push(Sample {
             time_s: self.time(),
@@ -797,21 +794,16 @@ impl Builder<'_> {
             roll: 0.0,
         };
         let time = self.time();
-        // The rotation's quaternion stays while the orientation does (every sample of
-        // a world-mode run): the pose is the one `w.to_pose()` builds.
+        // The prepared rotation stays while the orientation does (every sample of a
+        // world-mode run); the pose is the one `w.to_pose()` builds.
         let key = [w.yaw.to_bits(), w.pitch.to_bits()];
-        let rotation = match self.last_rotation {
-            Some((k, r)) if k == key => r,
-            _ => {
-                let r = UnitQuaternion::from_euler_angles(w.roll, w.pitch, w.yaw);
-                self.last_rotation = Some((key, r));
-                r
-            }
-        };
-        let pose = Pose::from_parts(Translation3::new(w.x, w.y, w.z), rotation);
-        let sol = self
-            .run_ik
-            .solve(&self.arm, &pose, self.stance, &self.q)
+        if self.oriented.as_ref().is_none_or(|(k, _)| *k != key) {
+            let r = UnitQuaternion::from_euler_angles(w.roll, w.pitch, w.yaw);
+            self.oriented = Some((key, self.ik.orient(self.arm, &r)));
+        }
+        let (_, oriented) = self.oriented.as_ref().expect("prepared just above");
+        let sol = oriented
+            .solve_label(&sp, self.stance, &self.q)
             .map_err(|e| {
                 let q = self.q;
                 let prev = [Sample {
@@ -819,7 +811,7 @@ impl Builder<'_> {
                     time_s: time,
                     ..*self.samples.last().expect("IK follows a sample")
                 }];
-                with_sigma(ik_failure(e, time, w, azimuth), &self.arm, &prev)
+                with_sigma(ik_failure(e, time, w, azimuth), self.arm, &prev)
             })?;
         self.samples.push(Sample {
             time_s: time,
@@ -1087,10 +1079,9 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     let stance_label: Label = sol.label;
     let mut b = Builder {
         cell: &cell,
-        arm: arm.clone(),
+        arm: &arm,
         ik,
-        run_ik: RunIk::new(&arm, ik),
-        last_rotation: None,
+        oriented: None,
         stance: stance_label,
         dt,
         origin,
@@ -1418,6 +1409,54 @@ mod tests {
     use super::*;
     use crate::contact::pad_signed_distance;
     use cell::BowlDimensions;
+
+    /// Property: every Cartesian sample of the default plans (Trajectory 2 in world
+    /// and normal orientation, Trajectory 1) has the joints the arm's closed-form
+    /// solver gives for its pose in the plan's stance from the sample before (the
+    /// planner's prepared rotations, [`AnalyticIk::orient`], kept along runs change
+    /// nothing).
+    #[test]
+    fn plan_joints_are_the_closed_form_solvers() {
+        let cell = crate::layout::Cell::default();
+        let arm = cell.arm();
+        let ik = AnalyticIk::new(&arm).unwrap();
+        for (kind, orientation) in [
+            (
+                crate::TrajectoryKind::Thesis2,
+                crate::OrientationMode::World,
+            ),
+            (
+                crate::TrajectoryKind::Thesis2,
+                crate::OrientationMode::Normal,
+            ),
+            (
+                crate::TrajectoryKind::Thesis1,
+                crate::OrientationMode::World,
+            ),
+        ] {
+            let req = crate::PlanRequest {
+                kind,
+                orientation,
+                ..crate::PlanRequest::default()
+            };
+            let p = crate::plan(&cell, &req).unwrap();
+            let label = p.stance;
+            let mut checked = 0;
+            for w in p.samples.windows(2) {
+                let s = &w[1];
+                if s.motion != crate::Motion::Cartesian || s.mirror_of.is_some() {
+                    continue;
+                }
+                let pose = s.pose().to_pose();
+                let q = ik
+                    .solve_label(&arm, &pose, label, &w[0].joints_rad)
+                    .unwrap();
+                assert_eq!(q.joints_rad, s.joints_rad, "{kind:?} t {}", s.time_s);
+                checked += 1;
+            }
+            assert!(checked > 5000, "{checked}");
+        }
+    }
 
     /// Property (normal mode, both trajectories' surfaces): along the contact motion the
     /// pad's exact signed distance to the planning profile is within ±0.01 mm and the
