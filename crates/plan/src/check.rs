@@ -271,8 +271,14 @@ pub fn check_all_with(
     // comparison; otherwise its joints are visited in order, as always.
     let lims = arm.limits();
     let mut first_limit: Option<PlanError> = None;
-    for s in samples {
+    for (k, s) in samples.iter().enumerate() {
         let q = &s.joints_rad;
+        // A sample with the joints of the one before (a hold) has its margins: they
+        // cannot lower the closest approach (strict `<`) and fail only where the
+        // earlier sample already did.
+        if k > 0 && *q == samples[k - 1].joints_rad {
+            continue;
+        }
         // A NaN margin passes both comparisons below in the joint-by-joint visit too,
         // so ignoring it here changes nothing.
         let mut least = f64::INFINITY;
@@ -331,7 +337,16 @@ pub fn check_all_with(
         what: "accelerates at",
         unit: "rad/s²",
     };
+    // Where the joints stand still the rates are exactly 0: they raise no peak (it
+    // starts at 0, raised by strict `>`) and break no limit that is not negative.
+    let still = |k: usize| samples[k].joints_rad == samples[k - 1].joints_rad;
+    let zero_passes = |l: &RateLimit| l.limit.is_nan() || l.limit >= 0.0;
+    let skip_still = zero_passes(&speed) && zero_passes(&accel);
     for k in 1..samples.len() {
+        // Speed 0 at k, and acceleration 0 when k + 1 stands too (or has none).
+        if skip_still && still(k) && (k + 1 == samples.len() || still(k + 1)) {
+            continue;
+        }
         let v = (samples[k].joints_rad - samples[k - 1].joints_rad) / dt;
         speed.track(
             &v,
@@ -842,6 +857,14 @@ fn check_clearance(
         {
             continue;
         }
+        // Wholly above the rim plane (the test below, skipped as below) with the tool
+        // axis unknown: no body point is lower than `tcp.z − reach − rmax` (|u| = 1;
+        // the slack covers u's rounding), so that height alone may clear it before the
+        // rotation is computed.
+        let tcp = s.sp_mm - origin;
+        if tcp.z - reach * (1.0 + 1e-12) - rmax > h + 1.0 + CERTIFICATE_SLACK_MM {
+            continue;
+        }
         // The rotation, reused while the orientation stays the same.
         let m = match frame {
             Some((ypr, m)) if ypr == s.yaw_pitch_roll => m,
@@ -855,7 +878,6 @@ fn check_clearance(
         let u: Vector3<f64> = m.column(0).into();
         let e1: Vector3<f64> = m.column(1).into();
         let e2: Vector3<f64> = m.column(2).into();
-        let tcp = s.sp_mm - origin;
         let back = tcp - u * reach;
         if tcp.z.min(back.z) - rmax > h + 1.0 {
             continue;

@@ -288,3 +288,120 @@ fn the_pad_cutting_the_rims_edge_between_its_rim_points_is_refused() {
     assert!(f.detail.contains("rim's inside edge"), "{err}");
     assert!((f.by - (-depth - plan::check::CONTACT_TOLERANCE_MM)).abs() < 1e-9);
 }
+
+/// The joint checks done by hand on every sample, as the module docs define them: the
+/// least margin to a limit, the first-difference speeds and second-difference
+/// accelerations, each peak the first largest value (joint, time), and the time of
+/// the first sample breaking each limit (margin, speed, acceleration).
+#[allow(clippy::type_complexity)]
+fn joint_checks_by_hand(
+    cell: &Cell,
+    limits: &Limits,
+    samples: &[Sample],
+) -> (
+    (f64, usize, f64),
+    (f64, usize, f64),
+    (f64, usize, f64),
+    [Option<f64>; 3],
+) {
+    let arm = cell.arm();
+    let dt = samples[1].time_s - samples[0].time_s;
+    let mut closest = (f64::INFINITY, 0, 0.0);
+    let (mut speed, mut accel) = ((0.0, 0, 0.0), (0.0, 0, 0.0));
+    let mut first = [None; 3];
+    for (k, s) in samples.iter().enumerate() {
+        for (j, l) in arm.limits().iter().enumerate() {
+            let q = s.joints_rad[j];
+            let m = (q - l.min_rad).min(l.max_rad - q);
+            if m < closest.0 {
+                closest = (m, j, s.time_s);
+            }
+            if m < limits.joint_margin_rad && first[0].is_none() {
+                first[0] = Some(s.time_s);
+            }
+        }
+        if k == 0 {
+            continue;
+        }
+        let v = (s.joints_rad - samples[k - 1].joints_rad) / dt;
+        let a = samples
+            .get(k + 1)
+            .map(|n| (n.joints_rad - s.joints_rad * 2.0 + samples[k - 1].joints_rad) / (dt * dt));
+        for j in 0..6 {
+            let r = v[j].abs();
+            if r > speed.0 {
+                speed = (r, j, s.time_s);
+            }
+            if r > limits.joint_speed_rad_s * (1.0 + 1e-9) && first[1].is_none() {
+                first[1] = Some(s.time_s);
+            }
+            if let Some(a) = a {
+                let r = a[j].abs();
+                if r > accel.0 {
+                    accel = (r, j, s.time_s);
+                }
+                if r > limits.joint_acceleration_rad_s2 * (1.0 + 1e-9) && first[2].is_none() {
+                    first[2] = Some(s.time_s);
+                }
+            }
+        }
+    }
+    (closest, speed, accel, first)
+}
+
+/// Property (the checks pass over samples whose joints stand still, e.g. the holds at
+/// ready): the closest joint limit and the peak joint speed and acceleration (value,
+/// joint, time) are those of visiting every sample by hand, on every plan; and with
+/// the limits tightened until each check fails, the plan is refused at the first
+/// sample the hand count finds breaking it (unless another check fails earlier).
+#[test]
+fn joint_checks_skipping_still_samples_match_a_visit_of_every_sample() {
+    for (name, cell, req, p) in plans() {
+        let (closest, speed, accel, _) = joint_checks_by_hand(&cell, &req.limits, &p.samples);
+        let r = &p.report;
+        assert_eq!(r.closest_joint_limit, closest, "{name}");
+        assert_eq!(r.peak_joint_speed, speed, "{name}");
+        assert_eq!(r.peak_joint_acceleration, accel, "{name}");
+        for (kind, limits) in [
+            (
+                plan::CheckKind::JointLimits,
+                Limits {
+                    joint_margin_rad: closest.0 + 0.01,
+                    ..req.limits
+                },
+            ),
+            (
+                plan::CheckKind::JointSpeed,
+                Limits {
+                    joint_speed_rad_s: 0.5 * speed.0,
+                    ..req.limits
+                },
+            ),
+            (
+                plan::CheckKind::JointAcceleration,
+                Limits {
+                    joint_acceleration_rad_s2: 0.5 * accel.0,
+                    ..req.limits
+                },
+            ),
+        ] {
+            let (_, _, _, first) = joint_checks_by_hand(&cell, &limits, &p.samples);
+            let i = match kind {
+                plan::CheckKind::JointLimits => 0,
+                plan::CheckKind::JointSpeed => 1,
+                _ => 2,
+            };
+            let expected = first[i].expect("the tightened limit is broken somewhere");
+            let (certified, _) = both(&cell, &limits, &p.samples);
+            let e = certified.expect_err("the tightened limit fails");
+            let c = e.check().expect("a check failure");
+            // Another check may fail earlier (they are independent); this one is
+            // reported only when it is the earliest.
+            if c.check == kind {
+                assert_eq!(c.time_s, expected, "{name} {kind:?}");
+            } else {
+                assert!(c.time_s <= expected, "{name} {kind:?}: {e}");
+            }
+        }
+    }
+}
