@@ -665,22 +665,28 @@ impl OrientedIk<'_> {
     #[inline(always)]
     fn shared(&self, t: &Vector3<f64>, previous_rad: &JointVector) -> Result<Shared, IkError> {
         // The solver's order of checks: target x, y, z, the quaternion, the previous
-        // joints, then the arm.
-        for (what, value) in ["target x", "target y", "target z"]
-            .into_iter()
-            .zip(t.iter())
-        {
-            if !value.is_finite() {
-                return Err(IkError::InvalidInput {
-                    what,
-                    value: *value,
-                });
+        // joints, then the arm. A sum of finite numbers is finite or overflows to ±∞,
+        // never NaN, and a NaN or ±∞ among them leaves it non-finite: one test passes
+        // the usual all-finite case, anything else is checked one by one.
+        if !(t.sum() + previous_rad.sum()).is_finite() {
+            for (what, value) in ["target x", "target y", "target z"]
+                .into_iter()
+                .zip(t.iter())
+            {
+                if !value.is_finite() {
+                    return Err(IkError::InvalidInput {
+                        what,
+                        value: *value,
+                    });
+                }
             }
         }
         if let Some(e) = self.invalid_rotation {
             return Err(e);
         }
-        check_previous(previous_rad)?;
+        if !previous_rad.sum().is_finite() {
+            check_previous(previous_rad)?;
+        }
         if self.wrong_arm {
             return Err(IkError::WrongArm);
         }
@@ -700,16 +706,15 @@ impl OrientedIk<'_> {
             });
         }
         // Only kinematic θ₁ and θ₄ of the previous joints are used (the singular
-        // cases); each is the element of `arm.to_kinematic(previous_rad)`.
+        // cases, where they are wrapped); each is the element of
+        // `arm.to_kinematic(previous_rad)`.
         let offsets = self.arm.joint_offsets_rad();
-        let previous_theta1 = wrap_angle(previous_rad[0] + offsets[0]);
-        let previous_theta4 = wrap_angle(previous_rad[3] + offsets[3]);
         let s3 = ((a2 * a2 + d4 * d4 - distance * distance) / (2.0 * a2 * d4)).clamp(-1.0, 1.0);
         let c3_abs = (1.0 - s3 * s3).max(0.0).sqrt();
 
         let theta1_forward = if p.x.abs() < SHOULDER_SINGULAR_MM && p.y.abs() < SHOULDER_SINGULAR_MM
         {
-            previous_theta1
+            wrap_angle(previous_rad[0] + offsets[0])
         } else {
             atan2(p.y, p.x)
         };
@@ -730,7 +735,7 @@ impl OrientedIk<'_> {
             theta3_plus,
             elbow_plus,
             phi_forward,
-            previous_theta4,
+            previous_theta4_unwrapped: previous_rad[3] + offsets[3],
         })
     }
 
@@ -789,9 +794,11 @@ impl OrientedIk<'_> {
             m[(1, 1)],
             m[(1, 2)],
         );
-        wrist_angles(&q, sh.previous_theta4, self.wrist_hold_sin).map(|(theta4, theta5, theta6)| {
-            JointVector::from([theta1, theta2, theta3, theta4, theta5, theta6])
-        })
+        wrist_angles(&q, sh.previous_theta4_unwrapped, self.wrist_hold_sin).map(
+            |(theta4, theta5, theta6)| {
+                JointVector::from([theta1, theta2, theta3, theta4, theta5, theta6])
+            },
+        )
     }
 }
 
@@ -810,9 +817,9 @@ struct Shared {
     elbow_plus: f64,
     /// `atan2(p_z, r)` of the Forward reach.
     phi_forward: f64,
-    /// Previous kinematic θ₄, kept at the wrist singularity (and held below
-    /// the wrist hold).
-    previous_theta4: f64,
+    /// Previous kinematic θ₄ before wrapping (wrapped where it is used: kept at the
+    /// wrist singularity and held below the wrist hold).
+    previous_theta4_unwrapped: f64,
 }
 
 /// The candidate of `label` with kinematic joints `kin`: user joints and limit excess.
@@ -875,14 +882,20 @@ impl Pick {
 /// The (NoFlip, Flip) wrist angles θ₄, θ₅, θ₆ of `Q = Rz(θ₄)·Ry(−θ₅)·Rz(θ₆)`.
 ///
 /// At the wrist singularity only θ₄ ± θ₆ is defined: θ₅ = 0 (or π when the
-/// wrist is folded back) and θ₄ keeps `previous_theta4` (kinematic). Below
+/// wrist is folded back) and θ₄ keeps the previous θ₄ (kinematic, given unwrapped). Below
 /// `hold_sin` (above the singularity) θ₄ is held too and `Ry(−θ₅)·Rz(θ₆)` is fitted
 /// to `M = Rz(−θ₄)·Q`: θ₅ from its third column, θ₆ from its second row.
 #[inline(always)]
-fn wrist_angles(q: &Matrix3<f64>, previous_theta4: f64, hold_sin: f64) -> [(f64, f64, f64); 2] {
+fn wrist_angles(
+    q: &Matrix3<f64>,
+    previous_theta4_unwrapped: f64,
+    hold_sin: f64,
+) -> [(f64, f64, f64); 2] {
     // |Q02|, |Q12| ≤ 1, so the plain root cannot overflow and is cheaper than hypot.
     let s5 = (q[(0, 2)] * q[(0, 2)] + q[(1, 2)] * q[(1, 2)]).sqrt();
+    let previous_theta4 = || wrap_angle(previous_theta4_unwrapped);
     let (theta4, theta5, theta6) = if s5 > WRIST_SINGULAR_SIN && s5 <= hold_sin {
+        let previous_theta4 = previous_theta4();
         let (s4, c4) = sin_cos(previous_theta4);
         // Rows 0 and 1 of Rz(−θ₄)·Q; row 2 is Q's own.
         let m02 = c4 * q[(0, 2)] + s4 * q[(1, 2)];
@@ -898,6 +911,7 @@ fn wrist_angles(q: &Matrix3<f64>, previous_theta4: f64, hold_sin: f64) -> [(f64,
     } else {
         // Rz(θ4)·Rz(θ6) = Rz(θ4+θ6) when θ5 = 0; Ry(π)·Rz(θ6−θ4) when θ5 = π.
         let phi = atan2(q[(1, 0)], q[(1, 1)]);
+        let previous_theta4 = previous_theta4();
         if q[(2, 2)] > 0.0 {
             (previous_theta4, 0.0, phi - previous_theta4)
         } else {
