@@ -183,6 +183,14 @@ impl RateLimit {
     /// Raises `peak` (value, joint, time) with sample `s`'s joint rates `rates` and keeps
     /// the first failure. The joints are visited one by one only when the largest rate
     /// raises the peak or breaks the limit.
+    /// Whether [`Self::track`] has anything to do for `rates`: their largest raises
+    /// `peak` or breaks the limit (the test `track` starts with).
+    #[inline]
+    fn matters(&self, rates: &JointVector, peak: &(f64, usize, f64)) -> bool {
+        let max = largest_abs(rates);
+        !(max <= peak.0 && max <= self.limit * (1.0 + 1e-9))
+    }
+
     fn track(
         &self,
         rates: &JointVector,
@@ -348,19 +356,23 @@ pub fn check_all_with(
             continue;
         }
         let v = (samples[k].joints_rad - samples[k - 1].joints_rad) / dt;
-        speed.track(
-            &v,
-            &samples[k],
-            &mut report.peak_joint_speed,
-            &mut first_speed,
-            &name,
-        );
+        if speed.matters(&v, &report.peak_joint_speed) {
+            speed.track(
+                &v,
+                &samples[k],
+                &mut report.peak_joint_speed,
+                &mut first_speed,
+                &name,
+            );
+        }
         if k + 1 < samples.len() {
             let a = (samples[k + 1].joints_rad - samples[k].joints_rad * 2.0
                 + samples[k - 1].joints_rad)
                 / (dt * dt);
             let peak = &mut report.peak_joint_acceleration;
-            accel.track(&a, &samples[k], peak, &mut first_accel, &name);
+            if accel.matters(&a, peak) {
+                accel.track(&a, &samples[k], peak, &mut first_accel, &name);
+            }
         }
     }
     failures.extend(first_speed);
@@ -800,10 +812,15 @@ fn check_clearance(
             let [yaw, pitch, roll] = s.yaw_pitch_roll;
             // Only the pressing direction is needed; the full rotation is computed below
             // only where the rim's edge is near (the reject inside needs just the centre).
+            // A superset of `edge_behind_face`'s own reject (the same test with its
+            // libm `hypot`): the plain root is within 3 ulp of it, which moves `dr²` by
+            // less than 1.4e-15·(r² + R²), inside the slack.
             let near_edge = {
-                let rc = tcp.x.hypot(tcp.y);
-                let (dr, dz) = (rc - nominal.rim_radius(), h - tcp.z);
-                dr * dr + dz * dz <= rho * rho + edge_slab * edge_slab
+                let r2 = tcp.x * tcp.x + tcp.y * tcp.y;
+                let big_r = nominal.rim_radius();
+                let (dr, dz) = (r2.sqrt() - big_r, h - tcp.z);
+                let slack = 1e-12 * (r2 + big_r * big_r) + 1e-12;
+                dr * dr + dz * dz <= rho * rho + edge_slab * edge_slab + slack
             };
             if near_edge {
                 let m = match frame {
