@@ -791,18 +791,26 @@ fn check_clearance(
     for (k, s) in samples.iter().enumerate() {
         if k > 0 {
             let prev = &samples[k - 1];
-            moved_mm += (s.sp_mm - prev.sp_mm).norm();
-            turned_rad += (0..3)
-                .map(|i| {
-                    // |wrap(d)| is |d| for |d| ≤ π.
-                    let d = s.yaw_pitch_roll[i] - prev.yaw_pitch_roll[i];
-                    if d.abs() <= PI {
-                        d.abs()
-                    } else {
-                        arm::math::wrap_angle(d).abs()
-                    }
-                })
-                .sum::<f64>();
+            // A sample that stays (a hold, a world-mode run's orientation) adds exactly
+            // 0 to the non-negative sums, which the root and the wrapping can skip.
+            let step = s.sp_mm - prev.sp_mm;
+            if step != Vector3::zeros() {
+                moved_mm += step.norm();
+            }
+            let d = [0, 1, 2].map(|i| s.yaw_pitch_roll[i] - prev.yaw_pitch_roll[i]);
+            if d != [0.0; 3] {
+                turned_rad += d
+                    .iter()
+                    .map(|&d| {
+                        // |wrap(d)| is |d| for |d| ≤ π.
+                        if d.abs() <= PI {
+                            d.abs()
+                        } else {
+                            arm::math::wrap_angle(d).abs()
+                        }
+                    })
+                    .sum::<f64>();
+            }
         }
         if s.motion == Motion::Hold || s.mirror_of.is_some() {
             continue;
