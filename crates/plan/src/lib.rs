@@ -10,8 +10,7 @@
 //!   (what to plan: kind, angle, orientation mode, timeline, limits);
 //! - algorithms: [`surface`] (the path on the profile, arc length, gap function),
 //!   [`contact`] (where the pad centre S_p must be to just touch the surface),
-//!   [`timing`] (quintic blends), [`trajectory`] (segments → samples, the entry point
-//!   [`plan()`]), [`check`] (IK with one stance, joint limits, speed, acceleration,
+//!   [`timing`] (quintic blends), [`trajectory`] (segments → samples, the entry point [`plan()`]), [`check`] (IK with one stance, joint limits, speed, acceleration,
 //!   singularity, tool clearance);
 //! - data: [`samples`] (samples, events, report, CSV).
 //!
