@@ -245,6 +245,18 @@ impl WaveSet {
     }
 }
 
+/// The out-of-round map at a point: [`TrueBowl::map_at`].
+#[derive(Clone, Copy)]
+struct MapAt {
+    c: f64,
+    s: f64,
+    r: f64,
+    sum: f64,
+    dsum: f64,
+    w: f64,
+    dw: f64,
+}
+
 /// One evaluation of the level-set function and its gradient.
 #[derive(Clone, Copy, Debug)]
 struct LevelSample {
@@ -471,6 +483,51 @@ impl TrueBowl {
         )
     }
 
+    /// The out-of-round map at `p` (bowl frame, above the flat): the azimuth's cosine
+    /// and sine, the radius, the harmonics' sum `Σ a_k cos kθ + b_k sin kθ` (k = 2…4)
+    /// and its θ-derivative, the depth blend `w(z) = 3x² − 2x³` (x = z/H) and its
+    /// slope, 1/mm. Shared by the single and the lane-wise query so that both run the
+    /// same operations.
+    #[inline(always)]
+    fn map_at(&self, p: &Point3<f64>) -> MapAt {
+        let r = (p.x * p.x + p.y * p.y).sqrt();
+        // The division runs unconditionally (branch-free for the lanes); at r = 0 its
+        // infinity is discarded by the select.
+        let ir = 1.0 / r;
+        let (c, s) = if r > 1e-12 {
+            (p.x * ir, p.y * ir)
+        } else {
+            (1.0, 0.0)
+        };
+        // cos kθ, sin kθ by complex multiplication: no trigonometric calls.
+        let (ca, sa) = (&self.parts.out_of_round_cos, &self.parts.out_of_round_sin);
+        let (mut ck, mut sk) = (c, s);
+        let (mut sum, mut dsum) = (0.0, 0.0);
+        for i in 0..3 {
+            let nk = ck * c - sk * s;
+            sk = sk * c + ck * s;
+            ck = nk;
+            let k = (i + 2) as f64;
+            sum += ca[i] * ck + sa[i] * sk;
+            dsum += k * (sa[i] * ck - ca[i] * sk);
+        }
+        let x = (p.z * self.inv_depth).clamp(0.0, 1.0);
+        let dw = if p.z > 0.0 && p.z < self.parts.dimensions.depth {
+            6.0 * x * (1.0 - x) * self.inv_depth
+        } else {
+            0.0
+        };
+        MapAt {
+            c,
+            s,
+            r,
+            sum,
+            dsum,
+            w: x * x * (3.0 - 2.0 * x),
+            dw,
+        }
+    }
+
     /// Level-set value and gradient at `p` (bowl frame).
     #[inline]
     fn level(&self, p: &Point3<f64>) -> LevelSample {
@@ -486,32 +543,15 @@ impl TrueBowl {
         if p.z <= 0.0 {
             return self.level_within_flat(p, band);
         }
-        let r = (p.x * p.x + p.y * p.y).sqrt();
-        let (c1, s1) = if r > 1e-12 {
-            let ir = 1.0 / r;
-            (p.x * ir, p.y * ir)
-        } else {
-            (1.0, 0.0)
-        };
-        // cos kθ, sin kθ by complex multiplication: no trigonometric calls.
-        let (ca, sa) = (&self.parts.out_of_round_cos, &self.parts.out_of_round_sin);
-        let (mut ck, mut sk) = (c1, s1);
-        let (mut sum, mut dsum) = (0.0, 0.0);
-        for i in 0..3 {
-            let nk = ck * c1 - sk * s1;
-            sk = sk * c1 + ck * s1;
-            ck = nk;
-            let k = (i + 2) as f64;
-            sum += ca[i] * ck + sa[i] * sk;
-            dsum += k * (sa[i] * ck - ca[i] * sk);
-        }
-        let x = (p.z * self.inv_depth).clamp(0.0, 1.0);
-        let w = x * x * (3.0 - 2.0 * x);
-        let dw = if p.z > 0.0 && p.z < self.parts.dimensions.depth {
-            6.0 * x * (1.0 - x) * self.inv_depth
-        } else {
-            0.0
-        };
+        let MapAt {
+            c: c1,
+            s: s1,
+            r,
+            sum,
+            dsum,
+            w,
+            dw,
+        } = self.map_at(p);
         let eps = w * sum;
         let scale = 1.0 + eps;
         let inv_scale = 1.0 / scale;
@@ -693,8 +733,6 @@ impl BowlSurface for TrueBowl {
         band: &[f64; QUERY_LANES],
     ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
         const L: usize = QUERY_LANES;
-        let depth = self.parts.dimensions.depth;
-        let (ca, sa) = (&self.parts.out_of_round_cos, &self.parts.out_of_round_sin);
         // Out-of-round map: azimuth, harmonics, blend, the mapped radius.
         let (mut c1, mut s1, mut rho) = ([0.0; L], [0.0; L], [0.0; L]);
         let (mut sum, mut dsum, mut w, mut dw, mut inv_scale) =
@@ -704,34 +742,10 @@ impl BowlSurface for TrueBowl {
             z[j] = p[j].z;
         }
         for j in 0..L {
-            let (x, y) = (p[j].x, p[j].y);
-            let r = (x * x + y * y).sqrt();
-            let ir = 1.0 / r;
-            let (c, s) = if r > 1e-12 {
-                (x * ir, y * ir)
-            } else {
-                (1.0, 0.0)
-            };
-            let (mut ck, mut sk) = (c, s);
-            let (mut su, mut ds) = (0.0, 0.0);
-            for i in 0..3 {
-                let nk = ck * c - sk * s;
-                sk = sk * c + ck * s;
-                ck = nk;
-                let k = (i + 2) as f64;
-                su += ca[i] * ck + sa[i] * sk;
-                ds += k * (sa[i] * ck - ca[i] * sk);
-            }
-            let xz = (z[j] * self.inv_depth).clamp(0.0, 1.0);
-            let ww = xz * xz * (3.0 - 2.0 * xz);
-            dw[j] = if z[j] > 0.0 && z[j] < depth {
-                6.0 * xz * (1.0 - xz) * self.inv_depth
-            } else {
-                0.0
-            };
-            let is = 1.0 / (1.0 + ww * su);
-            (c1[j], s1[j], rho[j]) = (c, s, r * is);
-            (sum[j], dsum[j], w[j], inv_scale[j]) = (su, ds, ww, is);
+            let m = self.map_at(&p[j]);
+            let is = 1.0 / (1.0 + m.w * m.sum);
+            (c1[j], s1[j], rho[j]) = (m.c, m.s, m.r * is);
+            (sum[j], dsum[j], w[j], dw[j], inv_scale[j]) = (m.sum, m.dsum, m.w, m.dw, is);
         }
         let feet = self.profile.closest_lanes(&rho, &z);
         // The mapped surface's normal and distance, and the base points.
