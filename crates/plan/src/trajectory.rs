@@ -797,11 +797,13 @@ impl Builder<'_> {
         // The prepared rotation stays while the orientation does (every sample of a
         // world-mode run); the pose is the one `w.to_pose()` builds.
         let key = [w.yaw.to_bits(), w.pitch.to_bits()];
-        if self.oriented.as_ref().is_none_or(|(k, _)| *k != key) {
-            let r = UnitQuaternion::from_euler_angles(w.roll, w.pitch, w.yaw);
-            self.oriented = Some((key, self.ik.orient(self.arm, &r)));
+        if self.oriented.as_ref().is_some_and(|(k, _)| *k != key) {
+            self.oriented = None;
         }
-        let (_, oriented) = self.oriented.as_ref().expect("prepared just above");
+        let (_, oriented) = self.oriented.get_or_insert_with(|| {
+            let r = UnitQuaternion::from_euler_angles(w.roll, w.pitch, w.yaw);
+            (key, self.ik.orient(self.arm, &r))
+        });
         let sol = oriented
             .solve_label(&sp, self.stance, &self.q)
             .map_err(|e| {
