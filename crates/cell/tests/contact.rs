@@ -479,44 +479,56 @@ fn fast_contact_matches_refined_query() {
     );
 }
 
-/// `evaluate_coherent` (which skips pad samples whose proven clearance still holds)
-/// gives bit-for-bit the wrench and pad states of the stand-alone `evaluate`, step by
-/// step along a pass that approaches the wall at the thesis's 30° and slides down it
-/// with the orbit running: skipping never drops a sample that would touch.
-#[test]
-fn coherent_evaluation_equals_the_stand_alone_one() {
+/// Steps a coherent and a stand-alone sander contact side by side, 0.5 ms apart, with
+/// the tool at `tool_at(bowl, t)` on the seeded true bowl, asserting the same wrench
+/// and pad states bit for bit at every step; returns the steps in contact.
+fn coherent_matches_stand_alone(
+    seed: u64,
+    steps: usize,
+    tool_at: impl Fn(&TrueBowl, f64) -> ToolState,
+) -> usize {
     let bowl = TrueBowl::generate(
         BowlDimensions::NOMINAL,
         Pose::translation(500.0, 0.0, 0.0),
         &TrueBowlVariation::default(),
-        3,
+        seed,
     )
     .unwrap();
     let mut coherent = SanderContact::new(SanderModel::default()).unwrap();
     let mut fresh = SanderContact::new(SanderModel::default()).unwrap();
-    let h = 5e-4;
     let mut touching = 0;
-    for k in 0..4000 {
-        let t = k as f64 * h;
-        // Down the wall from z = 90 to 30 mm at 30 mm/s, the pad approaching from 40 mm
-        // off the surface to 0.6 mm into it over the first 0.9 s, its tilt rocking
-        // between 15° and 45° so the far side's samples come and go.
-        let z = 90.0 - 30.0 * t;
-        let (closest, normal) = to_world(&bowl, &bowl.closest_point(&Point3::new(140.0, 0.0, z)));
-        let tilt_deg = 30.0 + 15.0 * (std::f64::consts::TAU * 0.7 * t).sin();
-        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
-        let dir = tilt * -normal;
-        let press = (40.0 - 45.0 * t).max(-0.6);
-        let tool = ToolState {
-            linear_velocity: Vector3::new(0.0, 0.0, -30.0),
-            ..ToolState::at_rest(pose(closest - dir * press, dir), t)
-        };
+    for k in 0..steps {
+        let tool = tool_at(&bowl, k as f64 * 5e-4);
         let c = *coherent.evaluate_coherent(&bowl, &tool);
         let f = *fresh.evaluate(&bowl, &tool);
         assert_eq!(c, f, "step {k}");
         assert_eq!(coherent.points(), fresh.points(), "step {k}");
         touching += usize::from(f.normal_force > 0.0);
     }
+    touching
+}
+
+/// `evaluate_coherent` (which skips pad samples whose proven clearance still holds)
+/// gives bit-for-bit the wrench and pad states of the stand-alone `evaluate`, step by
+/// step along a pass that approaches the wall at the thesis's 30° and slides down it
+/// with the orbit running: skipping never drops a sample that would touch.
+#[test]
+fn coherent_evaluation_equals_the_stand_alone_one() {
+    let touching = coherent_matches_stand_alone(3, 4000, |bowl, t| {
+        // Down the wall from z = 90 to 30 mm at 30 mm/s, the pad approaching from 40 mm
+        // off the surface to 0.6 mm into it over the first 0.9 s, its tilt rocking
+        // between 15° and 45° so the far side's samples come and go.
+        let z = 90.0 - 30.0 * t;
+        let (closest, normal) = to_world(bowl, &bowl.closest_point(&Point3::new(140.0, 0.0, z)));
+        let tilt_deg = 30.0 + 15.0 * (std::f64::consts::TAU * 0.7 * t).sin();
+        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
+        let dir = tilt * -normal;
+        let press = (40.0 - 45.0 * t).max(-0.6);
+        ToolState {
+            linear_velocity: Vector3::new(0.0, 0.0, -30.0),
+            ..ToolState::at_rest(pose(closest - dir * press, dir), t)
+        }
+    });
     assert!(
         touching > 2000,
         "the pass must be in contact most of the time"
@@ -529,37 +541,19 @@ fn coherent_evaluation_equals_the_stand_alone_one() {
 /// running. Checks that a kept clearance never skips an evaluation that touches.
 #[test]
 fn coherent_evaluation_equals_the_stand_alone_one_when_the_pad_leaves() {
-    let bowl = TrueBowl::generate(
-        BowlDimensions::NOMINAL,
-        Pose::translation(500.0, 0.0, 0.0),
-        &TrueBowlVariation::default(),
-        8,
-    )
-    .unwrap();
-    let mut coherent = SanderContact::new(SanderModel::default()).unwrap();
-    let mut fresh = SanderContact::new(SanderModel::default()).unwrap();
-    let h = 5e-4;
-    let (mut touching, mut far) = (0, 0);
-    for k in 0..6000 {
-        let t = k as f64 * h;
-        let (closest, normal) =
-            to_world(&bowl, &bowl.closest_point(&Point3::new(140.0, 0.0, 60.0)));
+    use std::f64::consts::TAU;
+    // Off the wall by 45·(1 − cos) − 0.5 mm: from 0.5 mm pressed out to ≈ 90 mm, 1 Hz.
+    let off = |t: f64| 45.0 * (1.0 - (TAU * t).cos()) - 0.5;
+    let touching = coherent_matches_stand_alone(8, 6000, |bowl, t| {
+        let (closest, normal) = to_world(bowl, &bowl.closest_point(&Point3::new(140.0, 0.0, 60.0)));
         let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 20f64.to_radians());
         let dir = tilt * -normal;
-        // Off the wall by 45·(1 − cos) − 0.5 mm: from 0.5 mm pressed out to ≈ 90 mm, 1 Hz.
-        let off = 45.0 * (1.0 - (std::f64::consts::TAU * t).cos()) - 0.5;
-        let tool = ToolState {
-            linear_velocity: -dir
-                * (45.0 * std::f64::consts::TAU * (std::f64::consts::TAU * t).sin()),
-            ..ToolState::at_rest(pose(closest - dir * off, dir), t)
-        };
-        let c = *coherent.evaluate_coherent(&bowl, &tool);
-        let f = *fresh.evaluate(&bowl, &tool);
-        assert_eq!(c, f, "step {k}");
-        assert_eq!(coherent.points(), fresh.points(), "step {k}");
-        touching += usize::from(f.normal_force > 0.0);
-        far += usize::from(off > 45.0);
-    }
+        ToolState {
+            linear_velocity: -dir * (45.0 * TAU * (TAU * t).sin()),
+            ..ToolState::at_rest(pose(closest - dir * off(t), dir), t)
+        }
+    });
+    let far = (0..6000).filter(|&k| off(k as f64 * 5e-4) > 45.0).count();
     assert!(
         touching > 300 && far > 2000,
         "touching {touching}, far {far}"
