@@ -3,6 +3,9 @@
 //! line each: the outcome and a digest of the whole result written out with every
 //! float in its shortest round-trip form, so two builds print the same line exactly
 //! when their plans (or failures: check, time and numbers) are identical bit for bit.
+//! A second digest covers the samples alone (failures included), so a change to the
+//! checks' certificates, which may move the report's σ_min nodes, can be told from a
+//! change to the planned motion.
 //!
 //! ```text
 //! cargo run --release -p plan --example plan_digest > before.txt
@@ -48,6 +51,12 @@ fn main() {
                 // DefaultHasher::new() has fixed keys: the digest is the same in every run.
                 let mut h = DefaultHasher::new();
                 format!("{result:?}").hash(&mut h);
+                let mut motion = DefaultHasher::new();
+                match &result {
+                    Ok(p) => format!("{:?}", p.samples),
+                    Err(e) => format!("{e:?}"),
+                }
+                .hash(&mut motion);
                 let outcome = match &result {
                     Ok(p) => format!("ok {} samples", p.samples.len()),
                     Err(e) => {
@@ -56,9 +65,10 @@ fn main() {
                     }
                 };
                 println!(
-                    "{n:2} cell {} {kind:?} {orientation:?} {deg}°: {:016x} {outcome}",
+                    "{n:2} cell {} {kind:?} {orientation:?} {deg}°: {:016x} samples {:016x} {outcome}",
                     n % cells.len(),
-                    h.finish()
+                    h.finish(),
+                    motion.finish()
                 );
                 n += 1;
             }

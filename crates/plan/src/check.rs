@@ -251,6 +251,16 @@ fn keep_earliest(slot: &mut Option<PlanError>, e: PlanError) {
 /// same failure: check, time, pose, amount) and the same report, except
 /// `closest_singularity` and `singularity_lower_bound`, which are over the exactly
 /// evaluated samples and the certified bounds respectively.
+///
+/// The samples are checked in two parts ([`split_for_checks`]), the later one on a
+/// second thread where the machine has one: every check is sample by sample or over
+/// windows of three samples, which read across the split, and the certificates
+/// start afresh in each part, so the parts' results merge into exactly the outcome
+/// and report of checking in one part (the earlier part's failure wins; extremes
+/// keep the earlier part's on a tie, as the strict comparisons do sample by sample),
+/// but for the exactly evaluated σ_min nodes, which are also placed at the split.
+/// The split is fixed by the samples, not by the machine, so the report is the same
+/// everywhere.
 pub fn check_all_with(
     cell: &Cell,
     nominal: &BowlProfile,
@@ -259,6 +269,82 @@ pub fn check_all_with(
     samples: &[Sample],
     evaluation: Evaluation,
 ) -> Result<CheckReport, PlanError> {
+    let at = split_for_checks(samples);
+    let part = |range: std::ops::Range<usize>| {
+        check_part(cell, nominal, arm, limits, samples, range, evaluation)
+    };
+    let parallel = crate::two_threads();
+    let (early, late) = if parallel {
+        std::thread::scope(|scope| {
+            let late = scope.spawn(|| part(at..samples.len()));
+            let early = part(0..at);
+            // A panic in the checks is a bug; resurface it rather than hide it.
+            (
+                early,
+                late.join().unwrap_or_else(|p| std::panic::resume_unwind(p)),
+            )
+        })
+    } else {
+        (part(0..at), part(at..samples.len()))
+    };
+    let (mut report, first) = early;
+    let (r, later_first) = late;
+    if let Some(e) = first.or(later_first) {
+        return Err(e);
+    }
+    // Strict comparisons: on a tie the earlier part's sample stays.
+    if r.peak_joint_speed.0 > report.peak_joint_speed.0 {
+        report.peak_joint_speed = r.peak_joint_speed;
+    }
+    if r.peak_joint_acceleration.0 > report.peak_joint_acceleration.0 {
+        report.peak_joint_acceleration = r.peak_joint_acceleration;
+    }
+    if r.closest_joint_limit.0 < report.closest_joint_limit.0 {
+        report.closest_joint_limit = r.closest_joint_limit;
+    }
+    if r.closest_singularity.0 < report.closest_singularity.0 {
+        report.closest_singularity = r.closest_singularity;
+    }
+    if r.least_body_clearance.0 < report.least_body_clearance.0 {
+        report.least_body_clearance = r.least_body_clearance;
+    }
+    report.singularity_lower_bound = report
+        .singularity_lower_bound
+        .min(r.singularity_lower_bound);
+    report.worst_contact_gap_mm = report.worst_contact_gap_mm.min(r.worst_contact_gap_mm);
+    Ok(report)
+}
+
+/// Where [`check_all_with`] splits the samples: the first sample of the later part,
+/// chosen so that each part holds about half of the samples the expensive checks
+/// evaluate (Cartesian samples that are not mirrors; the others are limit and rate
+/// checks only, or skipped as holds).
+fn split_for_checks(samples: &[Sample]) -> usize {
+    let evaluated = |s: &Sample| s.motion == Motion::Cartesian && s.mirror_of.is_none();
+    let total = samples.iter().filter(|s| evaluated(s)).count();
+    let mut seen = 0;
+    for (k, s) in samples.iter().enumerate() {
+        if evaluated(s) {
+            seen += 1;
+            if 2 * seen > total {
+                return k;
+            }
+        }
+    }
+    samples.len()
+}
+
+/// Every check on the samples `range` of `samples` (the windows of the rate checks
+/// read the neighbours outside it): the part's report and its earliest failure.
+fn check_part(
+    cell: &Cell,
+    nominal: &BowlProfile,
+    arm: &SerialArm,
+    limits: &Limits,
+    samples: &[Sample],
+    range: std::ops::Range<usize>,
+    evaluation: Evaluation,
+) -> (CheckReport, Option<PlanError>) {
     let dt = samples
         .get(1)
         .map_or(limits.sample_period_s, |s| s.time_s - samples[0].time_s);
@@ -279,7 +365,8 @@ pub fn check_all_with(
     // comparison; otherwise its joints are visited in order, as always.
     let lims = arm.limits();
     let mut first_limit: Option<PlanError> = None;
-    for (k, s) in samples.iter().enumerate() {
+    for k in range.clone() {
+        let s = &samples[k];
         let q = &s.joints_rad;
         // A sample with the joints of the one before (a hold) has its margins: they
         // cannot lower the closest approach (strict `<`) and fail only where the
@@ -350,7 +437,7 @@ pub fn check_all_with(
     let still = |k: usize| samples[k].joints_rad == samples[k - 1].joints_rad;
     let zero_passes = |l: &RateLimit| l.limit.is_nan() || l.limit >= 0.0;
     let skip_still = zero_passes(&speed) && zero_passes(&accel);
-    for k in 1..samples.len() {
+    for k in range.start.max(1)..range.end {
         // Speed 0 at k, and acceleration 0 when k + 1 stands too (or has none).
         if skip_still && still(k) && (k + 1 == samples.len() || still(k + 1)) {
             continue;
@@ -382,6 +469,7 @@ pub fn check_all_with(
         arm,
         limits,
         samples,
+        range.clone(),
         evaluation,
         &mut report,
     ));
@@ -389,27 +477,27 @@ pub fn check_all_with(
         cell,
         nominal,
         samples,
+        range,
         evaluation,
         &mut report,
     ));
-
-    if let Some(first) = failures.into_iter().min_by(|a, b| {
+    let first = failures.into_iter().min_by(|a, b| {
         let ta = a.check().map_or(f64::INFINITY, |c| c.time_s);
         let tb = b.check().map_or(f64::INFINITY, |c| c.time_s);
         ta.total_cmp(&tb)
-    }) {
-        return Err(first);
-    }
-    Ok(report)
+    });
+    (report, first)
 }
 
-/// The singularity check on Cartesian runs (mirrors reuse their source): the earliest
+/// The singularity check on the Cartesian runs within `range` (mirrors reuse their
+/// source; a run crossing the range's ends is cut there): the earliest
 /// sample whose σ_min is below the threshold, if any; fills the report's
 /// `closest_singularity` and `singularity_lower_bound`.
 fn check_singularity(
     arm: &SerialArm,
     limits: &Limits,
     samples: &[Sample],
+    range: std::ops::Range<usize>,
     evaluation: Evaluation,
     report: &mut CheckReport,
 ) -> Option<PlanError> {
@@ -419,14 +507,14 @@ fn check_singularity(
     let mut d: Vec<f64> = Vec::new();
     let mut nodes: Vec<usize> = Vec::new();
     let mut sig: Vec<f64> = Vec::new();
-    let mut k = 0;
-    while k < samples.len() {
+    let mut k = range.start;
+    while k < range.end {
         if samples[k].motion != Motion::Cartesian || samples[k].mirror_of.is_some() {
             k += 1;
             continue;
         }
         let start = k;
-        while k < samples.len()
+        while k < range.end
             && samples[k].motion == Motion::Cartesian
             && samples[k].mirror_of.is_none()
         {
@@ -695,12 +783,14 @@ struct PointGroup {
     lever: f64,
 }
 
-/// The clearance check (module docs): the earliest failing sample, if any; fills the
+/// The clearance check (module docs) on the samples `range` (its certificates start
+/// at the range's first sample): the earliest failing sample, if any; fills the
 /// report's `least_body_clearance` and `worst_contact_gap_mm`.
 fn check_clearance(
     cell: &Cell,
     nominal: &BowlProfile,
     samples: &[Sample],
+    range: std::ops::Range<usize>,
     evaluation: Evaluation,
     report: &mut CheckReport,
 ) -> Option<PlanError> {
@@ -788,8 +878,9 @@ fn check_clearance(
     let mut least = vec![f64::NEG_INFINITY; groups.len()];
     let (mut moved_mm, mut turned_rad) = (0.0f64, 0.0f64);
     let mut frame: Option<([f64; 3], Matrix3<f64>)> = None;
-    for (k, s) in samples.iter().enumerate() {
-        if k > 0 {
+    for k in range.clone() {
+        let s = &samples[k];
+        if k > range.start {
             let prev = &samples[k - 1];
             // A sample that stays (a hold, a world-mode run's orientation) adds exactly
             // 0 to the non-negative sums, which the root and the wrapping can skip.

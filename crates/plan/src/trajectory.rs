@@ -35,6 +35,13 @@
 //! plane; elsewhere, in normal mode, on the rim's top and over its edge, and for the
 //! ball, it is solved.
 //!
+//! A plan is built in three parts, each starting from a known sample: to the bowl
+//! (ending just before the first contact, which is solved on its own), in contact
+//! (from the first contact), and back to ready (from the last contact sample). For a
+//! single radial pass the last contact sample is the mirror of the first, so the two
+//! outer parts are built on a second thread beside the contact ([`crate::two_threads`]);
+//! the result is the same bit for bit.
+//!
 //! Everything in the meridian frame of [`crate::contact`] is mapped to the world by
 //! `world = O_bowl + Rz(ψ)·p`, ψ the azimuth of the contact location (0 for radial
 //! passes: the indexing chuck turns the bowl, the arm repeats the same pass).
@@ -698,7 +705,6 @@ impl ContactPath {
 
 /// Sequential sample builder: owns the arm, the IK and the previous joints.
 struct Builder<'a> {
-    cell: &'a Cell,
     arm: &'a SerialArm,
     ik: AnalyticIk,
     /// `ik` prepared for the tool rotation of the last Cartesian sample
@@ -710,13 +716,16 @@ struct Builder<'a> {
     stance: Label,
     dt: f64,
     origin: Vector3<f64>,
+    /// The plan index of `samples[0]` (a builder holds one part of the plan).
+    index0: usize,
     samples: Vec<Sample>,
     q: JointVector,
 }
 
 impl Builder<'_> {
+    /// The time of the next sample, s.
     fn time(&self) -> f64 {
-        self.samples.len() as f64 * self.dt
+        (self.index0 + self.samples.len()) as f64 * self.dt
     }
 
     fn push_joints(&mut self, q: JointVector, motion: Motion, event: Option<Event>) {
@@ -807,11 +816,18 @@ impl Builder<'_> {
         let sol = oriented
             .solve_label(&sp, self.stance, &self.q)
             .map_err(|e| {
-                let q = self.q;
+                // σ_min is reported at the joints the solve started from.
                 let prev = [Sample {
-                    joints_rad: q,
                     time_s: time,
-                    ..*self.samples.last().expect("IK follows a sample")
+                    sp_mm: sp,
+                    yaw_pitch_roll: [w.yaw, w.pitch, 0.0],
+                    contact_mm: None,
+                    joints_rad: self.q,
+                    expected_contact: false,
+                    event: None,
+                    azimuth_rad: None,
+                    motion: Motion::Cartesian,
+                    mirror_of: None,
                 }];
                 with_sigma(ik_failure(e, time, w, azimuth), self.arm, &prev)
             })?;
@@ -1079,21 +1095,17 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     })?;
     // Every Cartesian sample from here on is solved in this one branch.
     let stance_label: Label = sol.label;
-    let mut b = Builder {
-        cell: &cell,
+    let builder = |index0: usize, capacity: usize, q: JointVector| Builder {
         arm: &arm,
         ik,
         oriented: None,
         stance: stance_label,
         dt,
         origin,
-        samples: Vec::with_capacity(index(
-            tl.contact_end_s + tl.return_s + tl.final_hold_s + 60.0,
-            dt,
-        )),
-        q: ready,
+        index0,
+        samples: Vec::with_capacity(capacity),
+        q,
     };
-    let _ = b.cell;
     let q_pre = sol.joints_rad;
     let dq = (q_pre - ready).abs().max();
     let joint_move_s =
@@ -1118,238 +1130,337 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
             tl.contact_start_s - tl.leave_ready_s
         )));
     }
-
-    // Hold at ready, joint move, approach.
-    b.hold_until(i_leave + 1, None);
-    if let Some(s) = b.samples.last_mut() {
-        s.event = Some(Event::LeaveReady);
-    }
-    b.joint_move(q_pre, n_joint, None, None);
     let n_approach = n_approach as usize;
-    if trajectory1 {
-        b.arc(&arc, pitch0, n_approach, false, None)?;
-    } else {
-        b.line(first_sp, yaw0, pitch0, n_approach, None)?;
-    }
-    // The approach's last sample is the first contact.
-    if let Some(s) = b.samples.last_mut() {
+
+    // The first contact, the approach's last sample: solved on its own, nearest the
+    // pre-approach joints, so that the three parts of the plan — to the bowl, in
+    // contact, back to ready — each start from a known sample and are built at once
+    // (below). Along the approach the stance and the orientation are fixed, so the
+    // closed form gives the same joints from any nearby seed but at the wrist
+    // singularity, which the approach does not reach on a valid plan.
+    let first_contact = (|| -> Result<Sample, PlanError> {
+        let mut b = builder(i_contact, 1, q_pre);
+        b.push_cartesian(
+            first_sp,
+            yaw0,
+            pitch0,
+            None,
+            None,
+            Some(Event::ContactStart),
+        )?;
+        let mut s = b.samples[0];
         s.contact_mm = Some(b_world(origin, &first.contact, yaw0));
         s.azimuth_rad = azimuth_of(0.0);
         s.expected_contact = true;
-        s.event = Some(Event::ContactStart);
-    }
-
+        Ok(s)
+    })();
     let passes = match request.kind {
         TrajectoryKind::Passes(n) => n,
         _ => 1,
     };
-    let mut n_surface = index(surface_s, dt);
-    // The inbound contact leg of a pass, `n` samples after the current last one (the
-    // first contact): the contact solve and the IK of every sample; returns the piece
-    // of each sample pushed.
-    let inbound = |b: &mut Builder,
-                   pass: &ContactPath,
-                   n: usize|
-     -> Result<Vec<usize>, PlanError> {
-        let mut segs = Vec::with_capacity(n);
-        let mut warm: Option<(f64, f64)> = Some((first.lift_mm, first.rim_angle));
-        let mut seg_prev = 0usize;
-        let mut flat_marked = false;
-        for k in 1..=n {
-            let t = k as f64 * dt;
-            let (seg, in_piece, l) = pass.at_time_in_piece(t);
-            let piece = &pass.pieces[seg];
-            let (spot, exact) = piece.locate(in_piece);
-            let param = piece.param_at_spot(spot, exact);
-            let kind = piece.kind;
-            if seg != seg_prev {
-                warm = None;
-                seg_prev = seg;
-            }
-            let solved = match (piece.interpolate(spot), pass.fixed_pitch()) {
-                (Some((tcp, contact)), Some(pitch)) => {
-                    // A neighbouring exact touch for the next solve, should it need one.
-                    let node = &piece.touches[spot.i + 1];
-                    warm = Some((node.lift_mm, node.rim_angle));
-                    Ok((tcp, contact, pitch))
-                }
-                _ => pass.solve_pitched(kind, param, warm).map(|(t, pitch)| {
-                    warm = Some((t.lift_mm, t.rim_angle));
-                    (t.tcp, t.contact, pitch)
-                }),
-            };
-            let (tcp, contact, pitch) = match solved {
-                Ok(t) => t,
-                Err((_, g)) => {
-                    let time = b.time();
-                    return Err(fail(
-                        CheckKind::ContactSolver,
-                        time,
-                        b.samples.last().map(|x| x.pose()).unwrap_or(pre),
-                        azimuth_of(l),
-                        g,
-                        1e-7,
-                        g.abs(),
-                        format!("the pad does not settle on the surface at parameter {param:.4}"),
-                    ));
-                }
-            };
-            let psi = azimuth_of(l).unwrap_or(0.0);
-            let mut event = None;
-            if has_flat && !flat_marked && kind == PieceKind::Surface && param >= flat_start {
-                event = Some(Event::FlatReached);
-                flat_marked = true;
-            }
-            if k == n && spiral_turns.is_none() {
-                event = Some(Event::Centre);
-            }
-            let sp = b.world(&tcp, psi);
-            let c = b.world(&contact, psi);
-            b.push_cartesian(sp, psi, pitch, Some(c), azimuth_of(l), event)?;
-            segs.push(seg);
+    // To the bowl: hold at ready, joint move, the approach up to (not including) the
+    // first contact.
+    let to_bowl = || -> Result<Builder, PlanError> {
+        // Room for the whole plan, which is appended to it.
+        let mut b = builder(
+            0,
+            i_contact
+                + 2 * index(surface_s, dt) * passes as usize
+                + index(tl.return_s + tl.final_hold_s, dt)
+                + 8,
+            ready,
+        );
+        b.hold_until(i_leave + 1, None);
+        if let Some(s) = b.samples.last_mut() {
+            s.event = Some(Event::LeaveReady);
         }
-        Ok(segs)
+        b.joint_move(q_pre, n_joint, None, None);
+        if trajectory1 {
+            b.arc(&arc, pitch0, n_approach, false, None)?;
+        } else {
+            b.line(first_sp, yaw0, pitch0, n_approach, None)?;
+        }
+        // Its last sample is the first contact, solved above.
+        b.samples.pop();
+        Ok(b)
     };
-    for p in 0..passes {
-        if p > 0 {
-            // Lift, let the chuck index the bowl by 360°/N, descend.
-            let n_lift = index(tl.index_lift_s, dt).max(1);
-            b.line(pre_sp, 0.0, pitch0, n_lift, None)?;
-            let i_dwell_end = b.samples.len() + index(tl.index_dwell_s, dt);
-            let q = b.q;
-            let mut first_dwell = true;
-            while b.samples.len() < i_dwell_end {
-                let mut s = *b.samples.last().expect("not empty");
+
+    // In contact: from the first contact to the last (every pass, with the index
+    // moves between them), in a builder that starts with the first contact.
+    let in_contact = |pass: &mut ContactPath,
+                      first_contact: Sample|
+     -> Result<Builder, PlanError> {
+        let mut n_surface = index(surface_s, dt);
+        let mut b = builder(
+            i_contact,
+            2 * n_surface * passes as usize + 1,
+            first_contact.joints_rad,
+        );
+        b.samples.push(first_contact);
+        // The inbound contact leg of a pass, `n` samples after the current last one
+        // (the first contact): the contact solve and the IK of every sample; returns
+        // the piece of each sample pushed.
+        let inbound =
+            |b: &mut Builder, pass: &ContactPath, n: usize| -> Result<Vec<usize>, PlanError> {
+                let mut segs = Vec::with_capacity(n);
+                let mut warm: Option<(f64, f64)> = Some((first.lift_mm, first.rim_angle));
+                let mut seg_prev = 0usize;
+                let mut flat_marked = false;
+                for k in 1..=n {
+                    let t = k as f64 * dt;
+                    let (seg, in_piece, l) = pass.at_time_in_piece(t);
+                    let piece = &pass.pieces[seg];
+                    let (spot, exact) = piece.locate(in_piece);
+                    let param = piece.param_at_spot(spot, exact);
+                    let kind = piece.kind;
+                    if seg != seg_prev {
+                        warm = None;
+                        seg_prev = seg;
+                    }
+                    let solved = match (piece.interpolate(spot), pass.fixed_pitch()) {
+                        (Some((tcp, contact)), Some(pitch)) => {
+                            // A neighbouring exact touch for the next solve, should it need one.
+                            let node = &piece.touches[spot.i + 1];
+                            warm = Some((node.lift_mm, node.rim_angle));
+                            Ok((tcp, contact, pitch))
+                        }
+                        _ => pass.solve_pitched(kind, param, warm).map(|(t, pitch)| {
+                            warm = Some((t.lift_mm, t.rim_angle));
+                            (t.tcp, t.contact, pitch)
+                        }),
+                    };
+                    let (tcp, contact, pitch) = match solved {
+                        Ok(t) => t,
+                        Err((_, g)) => {
+                            let time = b.time();
+                            return Err(fail(
+                                CheckKind::ContactSolver,
+                                time,
+                                b.samples.last().map(|x| x.pose()).unwrap_or(pre),
+                                azimuth_of(l),
+                                g,
+                                1e-7,
+                                g.abs(),
+                                format!(
+                                    "the pad does not settle on the surface at parameter {param:.4}"
+                                ),
+                            ));
+                        }
+                    };
+                    let psi = azimuth_of(l).unwrap_or(0.0);
+                    let mut event = None;
+                    if has_flat && !flat_marked && kind == PieceKind::Surface && param >= flat_start
+                    {
+                        event = Some(Event::FlatReached);
+                        flat_marked = true;
+                    }
+                    if k == n && spiral_turns.is_none() {
+                        event = Some(Event::Centre);
+                    }
+                    let sp = b.world(&tcp, psi);
+                    let c = b.world(&contact, psi);
+                    b.push_cartesian(sp, psi, pitch, Some(c), azimuth_of(l), event)?;
+                    segs.push(seg);
+                }
+                Ok(segs)
+            };
+        for p in 0..passes {
+            if p > 0 {
+                // Lift, let the chuck index the bowl by 360°/N, descend.
+                let n_lift = index(tl.index_lift_s, dt).max(1);
+                b.line(pre_sp, 0.0, pitch0, n_lift, None)?;
+                let i_dwell_end = b.samples.len() + index(tl.index_dwell_s, dt);
+                let q = b.q;
+                let mut first_dwell = true;
+                while b.samples.len() < i_dwell_end {
+                    let mut s = *b.samples.last().expect("not empty");
+                    s.time_s = b.time();
+                    s.event = if first_dwell {
+                        Some(Event::Index)
+                    } else {
+                        None
+                    };
+                    s.motion = Motion::Hold;
+                    s.joints_rad = q;
+                    first_dwell = false;
+                    b.samples.push(s);
+                }
+                b.line(first_sp, 0.0, pitch0, n_lift, None)?;
+                if let Some(s) = b.samples.last_mut() {
+                    s.contact_mm = Some(b_world(origin, &first.contact, 0.0));
+                    s.expected_contact = true;
+                }
+            }
+            // Inbound: rim → centre, on the first pass retimed until every piece keeps
+            // the joint limits (see `ContactPath::retime`).
+            let start = b.samples.len() - 1;
+            let mut segs = inbound(&mut b, pass, n_surface)?;
+            if p == 0 {
+                for _ in 0..RETIME_ROUNDS {
+                    if !pass.retime(&b.samples[start..], &segs, dt, &lim, surface_s) {
+                        break;
+                    }
+                    n_surface = index(pass.durations.iter().sum::<f64>(), dt);
+                    b.samples.truncate(start + 1);
+                    b.q = b.samples[start].joints_rad;
+                    segs = inbound(&mut b, pass, n_surface)?;
+                }
+            }
+            if spiral_turns.is_some() {
+                break;
+            }
+            // Outbound: the exact time reverse of the inbound leg.
+            let end = b.samples.len() - 1;
+            for k in (start..end).rev() {
+                let mut s = b.samples[k];
                 s.time_s = b.time();
-                s.event = if first_dwell {
-                    Some(Event::Index)
+                s.mirror_of = Some(b.index0 + k);
+                s.event = match s.event {
+                    Some(Event::FlatReached) => None,
+                    Some(Event::ContactStart) => None,
+                    e => e,
+                };
+                // The mirror of the first flat sample leaves the flat.
+                if b.samples[k].event == Some(Event::FlatReached) {
+                    s.event = Some(Event::FlatLeft);
+                }
+                if s.motion != Motion::Cartesian {
+                    s.motion = Motion::Cartesian;
+                }
+                b.q = s.joints_rad;
+                b.samples.push(s);
+            }
+            if let Some(s) = b.samples.last_mut() {
+                s.event = if p + 1 == passes {
+                    Some(Event::ContactEnd)
                 } else {
                     None
                 };
-                s.motion = Motion::Hold;
-                s.joints_rad = q;
-                first_dwell = false;
-                b.samples.push(s);
-            }
-            b.line(first_sp, 0.0, pitch0, n_lift, None)?;
-            if let Some(s) = b.samples.last_mut() {
-                s.contact_mm = Some(b_world(origin, &first.contact, 0.0));
-                s.expected_contact = true;
-            }
-        }
-        // Inbound: rim → centre, on the first pass retimed until every piece keeps the
-        // joint limits (see `ContactPath::retime`).
-        let start = b.samples.len() - 1;
-        let mut segs = inbound(&mut b, &pass, n_surface)?;
-        if p == 0 {
-            for _ in 0..RETIME_ROUNDS {
-                if !pass.retime(&b.samples[start..], &segs, dt, &lim, surface_s) {
-                    break;
-                }
-                n_surface = index(pass.durations.iter().sum::<f64>(), dt);
-                b.samples.truncate(start + 1);
-                b.q = b.samples[start].joints_rad;
-                segs = inbound(&mut b, &pass, n_surface)?;
             }
         }
         if spiral_turns.is_some() {
-            break;
-        }
-        // Outbound: the exact time reverse of the inbound leg.
-        let end = b.samples.len() - 1;
-        for k in (start..end).rev() {
-            let mut s = b.samples[k];
-            s.time_s = b.time();
-            s.mirror_of = Some(k);
-            s.event = match s.event {
-                Some(Event::FlatReached) => None,
-                Some(Event::ContactStart) => None,
-                e => e,
-            };
-            // The mirror of the first flat sample leaves the flat.
-            if b.samples[k].event == Some(Event::FlatReached) {
-                s.event = Some(Event::FlatLeft);
+            if let Some(s) = b.samples.last_mut() {
+                s.event = Some(Event::ContactEnd);
             }
-            if s.motion != Motion::Cartesian {
-                s.motion = Motion::Cartesian;
-            }
-            b.q = s.joints_rad;
-            b.samples.push(s);
         }
-        if let Some(s) = b.samples.last_mut() {
-            s.event = if p + 1 == passes {
-                Some(Event::ContactEnd)
-            } else {
-                None
-            };
-        }
-    }
-    if spiral_turns.is_some() {
-        if let Some(s) = b.samples.last_mut() {
-            s.event = Some(Event::ContactEnd);
-        }
-    }
+        Ok(b)
+    };
 
-    // Leave and return to ready.
-    let last = *b.samples.last().expect("not empty");
-    let i_contact_end = b.samples.len() - 1;
-    let i_ready = i_contact_end + index(tl.return_s, dt);
-    let (leave_to, leave_yaw) = if spiral_turns.is_some() {
+    // Back to ready: leave the bowl and the joint move to ready, in a builder that
+    // starts with the last contact sample `last` (plan index `at`).
+    let to_ready = |last: Sample, at: usize| -> Result<Builder, PlanError> {
+        let mut b = builder(
+            at,
+            index(tl.return_s + tl.final_hold_s, dt) + 2,
+            last.joints_rad,
+        );
+        b.samples.push(last);
+        let i_ready = index(tl.return_s, dt);
+        let (leave_to, leave_yaw) = if spiral_turns.is_some() {
+            (
+                last.sp_mm + Vector3::new(0.0, 0.0, tl.approach_height_mm),
+                last.yaw_pitch_roll[0],
+            )
+        } else {
+            (pre_sp, 0.0)
+        };
+        let leave_pitch = last.yaw_pitch_roll[1];
+        // Size the return joint move from the joints at the end of the departure
+        // (the departure ends at the pre-approach pose in the same branch: q_pre for a pass).
+        let q_departed = if spiral_turns.is_some() {
+            let w = WorldCoordinates {
+                x: leave_to.x,
+                y: leave_to.y,
+                z: leave_to.z,
+                yaw: arm::math::wrap_angle(leave_yaw),
+                pitch: leave_pitch,
+                roll: 0.0,
+            };
+            b.ik.solve_label(&arm, &w.to_pose(), b.stance, &last.joints_rad)
+                .map(|s| s.joints_rad)
+                .unwrap_or(last.joints_rad)
+        } else {
+            q_pre
+        };
+        let back_s = quintic_duration(
+            (q_departed - ready).abs().max(),
+            lim.joint_speed_rad_s,
+            lim.joint_acceleration_rad_s2,
+            dt,
+        );
+        let n_back = index(back_s, dt).max(1);
+        let n_depart = i_ready as i64 - n_back as i64;
+        let depart_len = if trajectory1 {
+            arc.length_mm()
+        } else {
+            tl.approach_height_mm
+        };
+        let depart_min = quintic_duration(depart_len, LINE_SPEED_MM_S, LINE_ACCELERATION_MM_S2, dt);
+        if (n_depart as f64) * dt < depart_min - 1e-9 {
+            return Err(PlanError::Timeline(format!(
+                "leaving the bowl ({depart_min:.3} s) and the joint move back to ready ({back_s:.3} s) do not fit in the return time of {} s",
+                tl.return_s
+            )));
+        }
+        if trajectory1 {
+            b.arc(&arc, pitch0, n_depart as usize, true, None)?;
+        } else {
+            b.line(leave_to, leave_yaw, leave_pitch, n_depart as usize, None)?;
+        }
+        b.joint_move(ready, n_back, None, Some(Event::ReadyReached));
+        let i_end = b.samples.len() + index(tl.final_hold_s, dt);
+        b.hold_until(i_end, None);
+        Ok(b)
+    };
+
+    // A single radial pass ends where it began: its last contact sample is the
+    // mirror of the first (same pose and joints), so the way back is known before
+    // the contact is planned, and is built beside it with the way to the bowl.
+    // Otherwise it waits for the last contact sample.
+    let single_pass = spiral_turns.is_none() && passes == 1;
+    let parallel = crate::two_threads();
+    // Failures in time order: on the way to the bowl, at the first contact, in contact.
+    let first_contact = match first_contact {
+        Ok(s) => s,
+        Err(e) => return Err(to_bowl().err().unwrap_or(e)),
+    };
+    let (to_bowl, in_contact, early_return) = if single_pass && parallel {
+        std::thread::scope(|scope| {
+            let contact = scope.spawn(|| in_contact(&mut pass, first_contact));
+            let a = to_bowl();
+            let r = to_ready(first_contact, 0);
+            let c = contact
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p));
+            (a, c, Some(r))
+        })
+    } else if single_pass {
         (
-            last.sp_mm + Vector3::new(0.0, 0.0, tl.approach_height_mm),
-            last.yaw_pitch_roll[0],
+            to_bowl(),
+            in_contact(&mut pass, first_contact),
+            Some(to_ready(first_contact, 0)),
         )
     } else {
-        (pre_sp, 0.0)
+        (to_bowl(), in_contact(&mut pass, first_contact), None)
     };
-    let leave_pitch = last.yaw_pitch_roll[1];
-    // Size the return joint move from the joints at the end of the departure
-    // (the departure ends at the pre-approach pose in the same branch: q_pre for a pass).
-    let q_departed = if spiral_turns.is_some() {
-        let w = WorldCoordinates {
-            x: leave_to.x,
-            y: leave_to.y,
-            z: leave_to.z,
-            yaw: arm::math::wrap_angle(leave_yaw),
-            pitch: leave_pitch,
-            roll: 0.0,
-        };
-        b.ik.solve_label(&arm, &w.to_pose(), b.stance, &last.joints_rad)
-            .map(|s| s.joints_rad)
-            .unwrap_or(last.joints_rad)
-    } else {
-        q_pre
+    let mut samples = to_bowl?.samples;
+    let contact = in_contact?.samples;
+    let at = samples.len() + contact.len() - 1;
+    let last = *contact.last().expect("starts with the first contact");
+    let back = match early_return {
+        // Built with index 0: its times (and those of a failure) follow from where
+        // the contact ends; a failure is rebuilt there for its time.
+        Some(Ok(mut b)) => {
+            for (i, s) in b.samples.iter_mut().enumerate() {
+                s.time_s = (at + i) as f64 * dt;
+            }
+            b.samples
+        }
+        Some(Err(_)) | None => to_ready(last, at)?.samples,
     };
-    let back_s = quintic_duration(
-        (q_departed - ready).abs().max(),
-        lim.joint_speed_rad_s,
-        lim.joint_acceleration_rad_s2,
-        dt,
-    );
-    let n_back = index(back_s, dt).max(1);
-    let n_depart = i_ready as i64 - i_contact_end as i64 - n_back as i64;
-    let depart_len = if trajectory1 {
-        arc.length_mm()
-    } else {
-        tl.approach_height_mm
-    };
-    let depart_min = quintic_duration(depart_len, LINE_SPEED_MM_S, LINE_ACCELERATION_MM_S2, dt);
-    if (n_depart as f64) * dt < depart_min - 1e-9 {
-        return Err(PlanError::Timeline(format!(
-            "leaving the bowl ({depart_min:.3} s) and the joint move back to ready ({back_s:.3} s) do not fit in the return time of {} s",
-            tl.return_s
-        )));
-    }
-    if trajectory1 {
-        b.arc(&arc, pitch0, n_depart as usize, true, None)?;
-    } else {
-        b.line(leave_to, leave_yaw, leave_pitch, n_depart as usize, None)?;
-    }
-    b.joint_move(ready, n_back, None, Some(Event::ReadyReached));
-    let i_end = b.samples.len() + index(tl.final_hold_s, dt);
-    b.hold_until(i_end, None);
-
-    let samples = std::mem::take(&mut b.samples);
+    samples.reserve(contact.len() + back.len());
+    samples.extend_from_slice(&contact);
+    samples.extend_from_slice(&back[1..]);
     let report = check::check_all(&cell, &nominal, &arm, &lim, &samples)
         .map_err(|e| with_sigma(e, &arm, &samples))?;
     Ok(Plan {
@@ -1411,6 +1522,42 @@ mod tests {
     use super::*;
     use crate::contact::pad_signed_distance;
     use cell::BowlDimensions;
+
+    /// Property: planning on two threads gives the plan (or the failure) of planning
+    /// on one, bit for bit: Trajectories 1 and 2 (the parts built side by side),
+    /// passes and the spiral (the way back after the contact), in both orientation
+    /// modes, on the upright and the inverted cell, and a timeline whose way back
+    /// cannot fit (a failure in the part built beside the contact, whose time must
+    /// still be where the contact ends).
+    #[test]
+    fn two_threads_plan_what_one_thread_plans() {
+        let mut cramped = PlanRequest::default();
+        cramped.timeline.return_s = 0.5;
+        let mut requests = vec![cramped];
+        for kind in [
+            TrajectoryKind::Thesis1,
+            TrajectoryKind::Thesis2,
+            TrajectoryKind::Passes(2),
+            TrajectoryKind::Spiral { turns: 1.0 },
+        ] {
+            for orientation in [OrientationMode::World, OrientationMode::Normal] {
+                requests.push(PlanRequest {
+                    kind,
+                    orientation,
+                    ..PlanRequest::default()
+                });
+            }
+        }
+        for cell in [Cell::default(), Cell::inverted()] {
+            for req in &requests {
+                let two = plan(&cell, req);
+                crate::ONE_THREAD.with(|c| c.set(true));
+                let one = plan(&cell, req);
+                crate::ONE_THREAD.with(|c| c.set(false));
+                assert_eq!(format!("{two:?}"), format!("{one:?}"), "{:?}", req.kind);
+            }
+        }
+    }
 
     /// Property: every Cartesian sample of the default plans (Trajectory 2 in world
     /// and normal orientation, Trajectory 1) has the joints the arm's closed-form
