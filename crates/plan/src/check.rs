@@ -252,7 +252,7 @@ fn keep_earliest(slot: &mut Option<PlanError>, e: PlanError) {
 /// `closest_singularity` and `singularity_lower_bound`, which are over the exactly
 /// evaluated samples and the certified bounds respectively.
 ///
-/// The samples are checked in two parts ([`split_for_checks`]), the later one on a
+/// The samples are checked in two parts (`split_for_checks`), the later one on a
 /// second thread where the machine has one: every check is sample by sample or over
 /// windows of three samples, which read across the split, and the certificates
 /// start afresh in each part, so the parts' results merge into exactly the outcome

@@ -39,7 +39,7 @@
 //! (ending just before the first contact, which is solved on its own), in contact
 //! (from the first contact), and back to ready (from the last contact sample). For a
 //! single radial pass the last contact sample is the mirror of the first, so the two
-//! outer parts are built on a second thread beside the contact ([`crate::two_threads`]);
+//! outer parts are built on a second thread beside the contact where the machine has one;
 //! the result is the same bit for bit.
 //!
 //! Everything in the meridian frame of [`crate::contact`] is mapped to the world by
