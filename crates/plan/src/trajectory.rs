@@ -77,6 +77,22 @@ use crate::timing::{quintic, quintic_duration};
 /// when the true rim lies a few mm off the nominal one (the thesis's tolerance on the
 /// diameter is 8 mm, 4 mm on the radius; a quarter of the 30 mm rim is 7.5 mm).
 const T1_RIM_TOP_FRACTION: f64 = 0.25;
+/// Nodes of a table (and of the corner scan) over `[p0, p1]`: intervals of at most
+/// [`TABLE_STEP_MM`] (surface) or [`TABLE_STEP_RAD`] (edge pivot), at least 8.
+fn table_nodes(kind: PieceKind, p0: f64, p1: f64) -> usize {
+    let step = if kind == PieceKind::Surface {
+        TABLE_STEP_MM
+    } else {
+        TABLE_STEP_RAD
+    };
+    ((p1 - p0).abs() / step).ceil().max(8.0) as usize
+}
+
+/// The parameter of node `i` of `n` intervals over `[p0, p1]`.
+fn table_param(p0: f64, p1: f64, n: usize, i: usize) -> f64 {
+    p0 + (p1 - p0) * i as f64 / n as f64
+}
+
 /// Knot spacing of the stop search along the path, mm.
 const STOP_GRID_MM: f64 = 1.0;
 /// Cartesian speed used to size straight-line moves, mm/s (assumption; the joint
@@ -353,13 +369,14 @@ impl ContactPath {
             .map_err(|e| (p, e.gap_mm))
     }
 
-    fn table(&self, kind: PieceKind, p0: f64, p1: f64) -> Result<Piece, (f64, f64)> {
-        let step = if kind == PieceKind::Surface {
-            TABLE_STEP_MM
-        } else {
-            TABLE_STEP_RAD
-        };
-        let n = ((p1 - p0).abs() / step).ceil().max(8.0) as usize;
+    fn table(
+        &self,
+        kind: PieceKind,
+        p0: f64,
+        p1: f64,
+        scanned: Option<Vec<Touch>>,
+    ) -> Result<Piece, (f64, f64)> {
+        let n = table_nodes(kind, p0, p1);
         let mut param = Vec::with_capacity(n + 1);
         let mut length = Vec::with_capacity(n + 1);
         let mut touches = Vec::with_capacity(n + 1);
@@ -367,8 +384,11 @@ impl ContactPath {
         let mut warm = None;
         let mut acc = 0.0;
         for i in 0..=n {
-            let p = p0 + (p1 - p0) * i as f64 / n as f64;
-            let t = self.solve(kind, p, warm)?;
+            let p = table_param(p0, p1, n, i);
+            let t = match scanned.as_ref().and_then(|s| s.get(i)) {
+                Some(t) => *t,
+                None => self.solve(kind, p, warm)?,
+            };
             warm = Some((t.lift_mm, t.rim_angle));
             let c = t.tcp;
             if let Some(q) = prev {
@@ -426,18 +446,15 @@ impl ContactPath {
         kind: PieceKind,
         p0: f64,
         p1: f64,
-    ) -> Result<Vec<(f64, f64)>, (f64, f64)> {
-        let step = if kind == PieceKind::Surface {
-            TABLE_STEP_MM
-        } else {
-            TABLE_STEP_RAD
-        };
-        let n = ((p1 - p0).abs() / step).ceil().max(8.0) as usize;
+    ) -> Result<(Vec<(f64, f64)>, Option<Vec<Touch>>), (f64, f64)> {
+        let n = table_nodes(kind, p0, p1);
         let at = |p: f64| self.solve(kind, p, None).map(|t| t.tcp);
-        let ps: Vec<f64> = (0..=n)
-            .map(|i| p0 + (p1 - p0) * i as f64 / n as f64)
-            .collect();
-        let cs: Vec<Vector3<f64>> = ps.iter().map(|&p| at(p)).collect::<Result<_, _>>()?;
+        let ps: Vec<f64> = (0..=n).map(|i| table_param(p0, p1, n, i)).collect();
+        let touches: Vec<Touch> = ps
+            .iter()
+            .map(|&p| self.solve(kind, p, None))
+            .collect::<Result<_, _>>()?;
+        let cs: Vec<Vector3<f64>> = touches.iter().map(|t| t.tcp).collect();
         let mut cuts = Vec::new();
         let mut last_dir: Option<(Vector3<f64>, usize)> = None;
         for i in 1..=n {
@@ -477,7 +494,9 @@ impl ContactPath {
             }
         }
         out.push((a, p1));
-        Ok(out)
+        // Uncut, the scan's nodes are the table's own.
+        let scanned = (out.len() == 1).then_some(touches);
+        Ok((out, scanned))
     }
 
     /// Surface stretches of `[s0, s1]` whose points are touched (interior bridged
@@ -565,8 +584,9 @@ impl ContactPath {
             spans.push((PieceKind::Surface, a, b));
         }
         for (kind, a, b) in spans {
-            for (a, b) in cp.split_at_corners(kind, a, b)? {
-                let piece = cp.table(kind, a, b)?;
+            let (parts, mut scanned) = cp.split_at_corners(kind, a, b)?;
+            for (a, b) in parts {
+                let piece = cp.table(kind, a, b, scanned.take())?;
                 if piece.total() > 1e-6 {
                     cp.pieces.push(piece);
                 }
