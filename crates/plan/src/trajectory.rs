@@ -77,6 +77,10 @@ use crate::timing::{quintic, quintic_duration};
 /// when the true rim lies a few mm off the nominal one (the thesis's tolerance on the
 /// diameter is 8 mm, 4 mm on the radius; a quarter of the 30 mm rim is 7.5 mm).
 const T1_RIM_TOP_FRACTION: f64 = 0.25;
+/// The parameter intervals of a span cut at its corners, and the corner scan's
+/// touches at the table nodes when it is not cut (the table's own nodes then).
+type CornerSplit = (Vec<(f64, f64)>, Option<Vec<Touch>>);
+
 /// Nodes of a table (and of the corner scan) over `[p0, p1]`: intervals of at most
 /// [`TABLE_STEP_MM`] (surface) or [`TABLE_STEP_RAD`] (edge pivot), at least 8.
 fn table_nodes(kind: PieceKind, p0: f64, p1: f64) -> usize {
@@ -446,7 +450,7 @@ impl ContactPath {
         kind: PieceKind,
         p0: f64,
         p1: f64,
-    ) -> Result<(Vec<(f64, f64)>, Option<Vec<Touch>>), (f64, f64)> {
+    ) -> Result<CornerSplit, (f64, f64)> {
         let n = table_nodes(kind, p0, p1);
         let at = |p: f64| self.solve(kind, p, None).map(|t| t.tcp);
         let ps: Vec<f64> = (0..=n).map(|i| table_param(p0, p1, n, i)).collect();
