@@ -270,8 +270,11 @@ pub fn check_all_with(
     evaluation: Evaluation,
 ) -> Result<CheckReport, PlanError> {
     let at = split_for_checks(samples);
+    let dt = samples
+        .get(1)
+        .map_or(limits.sample_period_s, |s| s.time_s - samples[0].time_s);
     let part = |range: std::ops::Range<usize>| {
-        check_part(cell, nominal, arm, limits, samples, range, evaluation)
+        check_part(cell, nominal, arm, limits, samples, range, dt, evaluation)
     };
     let parallel = crate::two_threads();
     let (early, late) = if parallel {
@@ -287,32 +290,63 @@ pub fn check_all_with(
     } else {
         (part(0..at), part(at..samples.len()))
     };
-    let (mut report, first) = early;
-    let (r, later_first) = late;
-    if let Some(e) = first.or(later_first) {
-        return Err(e);
+    merge_parts([early, late])
+}
+
+/// What [`check_part`] found on one part of a plan's samples: its report and its
+/// earliest failure.
+pub(crate) type PartCheck = (CheckReport, Option<PlanError>);
+
+/// The outcome of checking a plan whose samples were checked in parts, given in
+/// time order: the earliest part's failure if any; else the report over all of
+/// them. Extremes use the checks' own strict comparisons, so on a tie the earlier
+/// part's sample stays, as sample by sample.
+pub(crate) fn merge_parts(
+    parts: impl IntoIterator<Item = PartCheck>,
+) -> Result<CheckReport, PlanError> {
+    let mut merged: Option<CheckReport> = None;
+    for (r, first) in parts {
+        if let Some(e) = first {
+            return Err(e);
+        }
+        let Some(report) = merged.as_mut() else {
+            merged = Some(r);
+            continue;
+        };
+        if r.peak_joint_speed.0 > report.peak_joint_speed.0 {
+            report.peak_joint_speed = r.peak_joint_speed;
+        }
+        if r.peak_joint_acceleration.0 > report.peak_joint_acceleration.0 {
+            report.peak_joint_acceleration = r.peak_joint_acceleration;
+        }
+        if r.closest_joint_limit.0 < report.closest_joint_limit.0 {
+            report.closest_joint_limit = r.closest_joint_limit;
+        }
+        if r.closest_singularity.0 < report.closest_singularity.0 {
+            report.closest_singularity = r.closest_singularity;
+        }
+        if r.least_body_clearance.0 < report.least_body_clearance.0 {
+            report.least_body_clearance = r.least_body_clearance;
+        }
+        report.singularity_lower_bound = report
+            .singularity_lower_bound
+            .min(r.singularity_lower_bound);
+        report.worst_contact_gap_mm = report.worst_contact_gap_mm.min(r.worst_contact_gap_mm);
     }
-    // Strict comparisons: on a tie the earlier part's sample stays.
-    if r.peak_joint_speed.0 > report.peak_joint_speed.0 {
-        report.peak_joint_speed = r.peak_joint_speed;
+    Ok(merged.unwrap_or_else(empty_report))
+}
+
+/// The report of checking no samples: nothing found yet.
+fn empty_report() -> CheckReport {
+    CheckReport {
+        peak_joint_speed: (0.0, 0, 0.0),
+        peak_joint_acceleration: (0.0, 0, 0.0),
+        closest_joint_limit: (f64::INFINITY, 0, 0.0),
+        closest_singularity: (f64::INFINITY, 0.0),
+        singularity_lower_bound: f64::INFINITY,
+        least_body_clearance: (f64::INFINITY, 0.0),
+        worst_contact_gap_mm: 0.0,
     }
-    if r.peak_joint_acceleration.0 > report.peak_joint_acceleration.0 {
-        report.peak_joint_acceleration = r.peak_joint_acceleration;
-    }
-    if r.closest_joint_limit.0 < report.closest_joint_limit.0 {
-        report.closest_joint_limit = r.closest_joint_limit;
-    }
-    if r.closest_singularity.0 < report.closest_singularity.0 {
-        report.closest_singularity = r.closest_singularity;
-    }
-    if r.least_body_clearance.0 < report.least_body_clearance.0 {
-        report.least_body_clearance = r.least_body_clearance;
-    }
-    report.singularity_lower_bound = report
-        .singularity_lower_bound
-        .min(r.singularity_lower_bound);
-    report.worst_contact_gap_mm = report.worst_contact_gap_mm.min(r.worst_contact_gap_mm);
-    Ok(report)
 }
 
 /// Where [`check_all_with`] splits the samples: the first sample of the later part,
@@ -335,29 +369,21 @@ fn split_for_checks(samples: &[Sample]) -> usize {
 }
 
 /// Every check on the samples `range` of `samples` (the windows of the rate checks
-/// read the neighbours outside it): the part's report and its earliest failure.
-fn check_part(
+/// read the neighbours outside it; the certificates start at `range.start`; `dt` the
+/// sample period, s): the part's report and its earliest failure.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn check_part(
     cell: &Cell,
     nominal: &BowlProfile,
     arm: &SerialArm,
     limits: &Limits,
     samples: &[Sample],
     range: std::ops::Range<usize>,
+    dt: f64,
     evaluation: Evaluation,
-) -> (CheckReport, Option<PlanError>) {
-    let dt = samples
-        .get(1)
-        .map_or(limits.sample_period_s, |s| s.time_s - samples[0].time_s);
+) -> PartCheck {
     let mut failures: Vec<PlanError> = Vec::new();
-    let mut report = CheckReport {
-        peak_joint_speed: (0.0, 0, 0.0),
-        peak_joint_acceleration: (0.0, 0, 0.0),
-        closest_joint_limit: (f64::INFINITY, 0, 0.0),
-        closest_singularity: (f64::INFINITY, 0.0),
-        singularity_lower_bound: f64::INFINITY,
-        least_body_clearance: (f64::INFINITY, 0.0),
-        worst_contact_gap_mm: 0.0,
-    };
+    let mut report = empty_report();
     let name = |j: usize| format!("joint {} ({})", j + 1, arm.joint_names()[j]);
 
     // Joint limits with margin. A sample whose least margin does not lower the

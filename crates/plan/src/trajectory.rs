@@ -1448,11 +1448,39 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
         Ok(s) => s,
         Err(e) => return Err(to_bowl().err().unwrap_or(e)),
     };
+    // Each part is checked where it was built, but for the samples whose rate windows
+    // reach into the next part: those are checked once the parts are joined.
+    let check = |samples: &[Sample], range: std::ops::Range<usize>| {
+        check::check_part(
+            &cell,
+            &nominal,
+            &arm,
+            &lim,
+            samples,
+            range,
+            dt,
+            check::Evaluation::Certified,
+        )
+    };
+    let bowl_part = |b: Builder| {
+        let c = check(&b.samples, 0..b.samples.len().saturating_sub(1));
+        (b.samples, c)
+    };
+    let contact_part = |b: Builder| {
+        let c = check(&b.samples, 1..b.samples.len().saturating_sub(1));
+        (b.samples, c)
+    };
+    let ready_part = |b: Builder| {
+        let c = check(&b.samples, 1..b.samples.len());
+        (b.samples, c)
+    };
+    // Where the last contact sample falls unless the contact is retimed.
+    let at_expected = i_contact + 2 * index(surface_s, dt);
     let (to_bowl, in_contact, early_return) = if single_pass && parallel {
         std::thread::scope(|scope| {
-            let contact = scope.spawn(|| in_contact(&mut pass, first_contact));
-            let a = to_bowl();
-            let r = to_ready(first_contact, 0);
+            let contact = scope.spawn(|| in_contact(&mut pass, first_contact).map(contact_part));
+            let a = to_bowl().map(bowl_part);
+            let r = to_ready(first_contact, at_expected).map(ready_part);
             let c = contact
                 .join()
                 .unwrap_or_else(|p| std::panic::resume_unwind(p));
@@ -1460,32 +1488,31 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
         })
     } else if single_pass {
         (
-            to_bowl(),
-            in_contact(&mut pass, first_contact),
-            Some(to_ready(first_contact, 0)),
+            to_bowl().map(bowl_part),
+            in_contact(&mut pass, first_contact).map(contact_part),
+            Some(to_ready(first_contact, at_expected).map(ready_part)),
         )
     } else {
-        (to_bowl(), in_contact(&mut pass, first_contact), None)
+        (
+            to_bowl().map(bowl_part),
+            in_contact(&mut pass, first_contact).map(contact_part),
+            None,
+        )
     };
-    let mut samples = to_bowl?.samples;
-    let contact = in_contact?.samples;
+    let (mut samples, bowl_check) = to_bowl?;
+    let (contact, contact_check) = in_contact?;
     let at = samples.len() + contact.len() - 1;
     let last = *contact.last().expect("starts with the first contact");
-    let back = match early_return {
-        // Built with index 0: its times (and those of a failure) follow from where
-        // the contact ends; a failure is rebuilt there for its time.
-        Some(Ok(mut b)) => {
-            for (i, s) in b.samples.iter_mut().enumerate() {
-                s.time_s = (at + i) as f64 * dt;
-            }
-            b.samples
-        }
-        Some(Err(_)) | None => to_ready(last, at)?.samples,
+    let (back, back_check) = match early_return {
+        Some(r) if at == at_expected => r?,
+        // Retimed, or more than one pass: built (again) where the contact ends.
+        _ => ready_part(to_ready(last, at)?),
     };
-    samples.reserve(contact.len() + back.len());
     samples.extend_from_slice(&contact);
     samples.extend_from_slice(&back[1..]);
-    let report = check::check_all(&cell, &nominal, &arm, &lim, &samples)
+    let first_edge = check(&samples, i_contact.saturating_sub(1)..i_contact + 1);
+    let last_edge = check(&samples, at..at + 1);
+    let report = check::merge_parts([bowl_check, first_edge, contact_check, last_edge, back_check])
         .map_err(|e| with_sigma(e, &arm, &samples))?;
     Ok(Plan {
         samples,

@@ -81,7 +81,9 @@ fn plans() -> Vec<(String, Cell, PlanRequest, plan::Plan)> {
 /// Property: on every plan the certified and the exhaustive checks both pass with the
 /// same report, except σ_min, where the certified closest approach is over a subset
 /// of the samples (so not below the exhaustive one) and its lower bound is below the
-/// exhaustive minimum; the least body clearance agrees to the certificates' 1e-9 mm.
+/// exhaustive minimum; the least body clearance agrees to the certificates' 1e-9 mm;
+/// the planner's own report (its parts checked apart) is the same but for σ_min, which
+/// keeps the same bounds.
 #[test]
 fn certified_and_exhaustive_checks_agree_on_the_plans() {
     for (name, cell, req, p) in plans() {
@@ -110,9 +112,26 @@ fn certified_and_exhaustive_checks_agree_on_the_plans() {
             c.singularity_lower_bound > 0.5 * e.closest_singularity.0,
             "{name}"
         );
+        // The planner checks its parts where it builds them, so its σ_min nodes sit
+        // elsewhere: the same report but for σ_min, which keeps the same bounds.
+        let r = p.report;
         assert_eq!(
-            c, p.report,
+            CheckReport {
+                closest_singularity: c.closest_singularity,
+                singularity_lower_bound: c.singularity_lower_bound,
+                ..r
+            },
+            c,
             "{name}: the planner's report is the certified one"
+        );
+        assert!(r.closest_singularity.0 >= e.closest_singularity.0, "{name}");
+        assert!(
+            r.singularity_lower_bound <= e.closest_singularity.0,
+            "{name}"
+        );
+        assert!(
+            r.singularity_lower_bound > 0.5 * e.closest_singularity.0,
+            "{name}"
         );
     }
 }
