@@ -253,7 +253,7 @@ fn keep_earliest(slot: &mut Option<PlanError>, e: PlanError) {
 /// evaluated samples and the certified bounds respectively.
 ///
 /// The samples are checked in two parts (`split_for_checks`), the later one on a
-/// second thread where the machine has one: every check is sample by sample or over
+/// second thread of rayon's pool where it has one (`rayon::join`): every check is sample by sample or over
 /// windows of three samples, which read across the split, and the certificates
 /// start afresh in each part, so the parts' results merge into exactly the outcome
 /// and report of checking in one part (the earlier part's failure wins; extremes
@@ -276,20 +276,7 @@ pub fn check_all_with(
     let part = |range: std::ops::Range<usize>| {
         check_part(cell, nominal, arm, limits, samples, range, dt, evaluation)
     };
-    let parallel = crate::two_threads();
-    let (early, late) = if parallel {
-        std::thread::scope(|scope| {
-            let late = scope.spawn(|| part(at..samples.len()));
-            let early = part(0..at);
-            // A panic in the checks is a bug; resurface it rather than hide it.
-            (
-                early,
-                late.join().unwrap_or_else(|p| std::panic::resume_unwind(p)),
-            )
-        })
-    } else {
-        (part(0..at), part(at..samples.len()))
-    };
+    let (early, late) = rayon::join(|| part(0..at), || part(at..samples.len()));
     merge_parts([early, late])
 }
 

@@ -36,22 +36,3 @@ pub use request::{Limits, OrientationMode, PlanRequest, Timeline, TrajectoryKind
 pub use samples::{CheckReport, Event, Motion, Plan, Sample, Summary, parse_csv};
 pub use tool::{ContactShape, Tool};
 pub use trajectory::plan;
-
-/// Whether a plan's independent parts (the way to the bowl and back beside the
-/// contact; the two halves of the checks) run on two threads: where the machine has
-/// more than one. The outcome is the same either way, bit for bit (the parts are
-/// fixed by the plan, not by the machine); tests can turn it off on their thread to
-/// compare.
-pub(crate) fn two_threads() -> bool {
-    #[cfg(test)]
-    if ONE_THREAD.with(|c| c.get()) {
-        return false;
-    }
-    std::thread::available_parallelism().is_ok_and(|n| n.get() > 1)
-}
-
-#[cfg(test)]
-thread_local! {
-    /// Set by a test to plan on its own thread only ([`two_threads`]).
-    pub(crate) static ONE_THREAD: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}

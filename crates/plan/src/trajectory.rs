@@ -39,7 +39,8 @@
 //! (ending just before the first contact, which is solved on its own), in contact
 //! (from the first contact), and back to ready (from the last contact sample). For a
 //! single radial pass the last contact sample is the mirror of the first, so the two
-//! outer parts are built on a second thread beside the contact where the machine has one;
+//! outer parts are built beside the contact, on a second thread of rayon's pool where it
+//! has one (`rayon::join`; each part is also checked there, see [`crate::check`]);
 //! the result is the same bit for bit.
 //!
 //! Everything in the meridian frame of [`crate::contact`] is mapped to the world by
@@ -276,9 +277,11 @@ struct ContactPath {
     /// contact failure there: solved on first use (the same cold solves every pivot
     /// sample made before, and so the same numbers), since they do not depend on the
     /// pivot parameter.
-    edge_ends: std::cell::OnceCell<Result<(Touch, Touch), (f64, f64)>>,
-    /// The warm solves' verification-scan memory ([`ScanMemo`]: the same answers).
-    scan_memo: std::cell::RefCell<ScanMemo>,
+    edge_ends: std::sync::OnceLock<Result<(Touch, Touch), (f64, f64)>>,
+    /// The warm solves' verification-scan memory ([`ScanMemo`]: the same answers). A
+    /// lock (never contended: the scans split over threads keep their own, see
+    /// [`Self::cold_solves`]) so that the scans can share the path.
+    scan_memo: std::sync::Mutex<ScanMemo>,
 }
 
 impl ContactPath {
@@ -332,6 +335,28 @@ impl ContactPath {
         p: f64,
         warm: Option<(f64, f64)>,
     ) -> Result<(Touch, f64), (f64, f64)> {
+        self.solve_pitched_in(kind, p, warm, None)
+    }
+
+    /// A cold [`Self::solve`] with the scan memory `memo` instead of the path's own.
+    fn solve_with_memo(
+        &self,
+        kind: PieceKind,
+        p: f64,
+        memo: &mut ScanMemo,
+    ) -> Result<Touch, (f64, f64)> {
+        self.solve_pitched_in(kind, p, None, Some(memo))
+            .map(|(t, _)| t)
+    }
+
+    /// [`Self::solve_pitched`] with the scan memory `memo`, or the path's own.
+    fn solve_pitched_in(
+        &self,
+        kind: PieceKind,
+        p: f64,
+        warm: Option<(f64, f64)>,
+        memo: Option<&mut ScanMemo>,
+    ) -> Result<(Touch, f64), (f64, f64)> {
         if kind == PieceKind::EdgePivot && self.mode == OrientationMode::World {
             // Fixed orientation: the pad's face slides over the edge along the straight
             // line from its pose on the rim top to its pose on the wall (both in the pad
@@ -367,10 +392,37 @@ impl ContactPath {
         let (at, slope) = self.point(kind, p);
         let pitch = pitch_for(self.mode, self.theta, slope);
         let r = ry(pitch);
-        let memo = &mut *self.scan_memo.borrow_mut();
-        touch_remembering(self.path.profile(), &at, &r, self.shape, warm, memo)
-            .map(|t| (t, pitch))
-            .map_err(|e| (p, e.gap_mm))
+        let prof = self.path.profile();
+        match memo {
+            Some(memo) => touch_remembering(prof, &at, &r, self.shape, warm, memo),
+            None => {
+                // A poisoned memo is still a valid one: it only ever holds proven bounds.
+                let mut memo = self.scan_memo.lock().unwrap_or_else(|e| e.into_inner());
+                touch_remembering(prof, &at, &r, self.shape, warm, &mut memo)
+            }
+        }
+        .map(|t| (t, pitch))
+        .map_err(|e| (p, e.gap_mm))
+    }
+
+    /// Cold solves ([`Self::solve`] without a warm start) at every parameter of `ps`,
+    /// in order, the second half on another thread of rayon's pool where it has one.
+    /// A solve's answer does not depend on the memo it uses, so the halves' own memos
+    /// give the same touches as one pass; the first failure in order is returned.
+    fn cold_solves(&self, kind: PieceKind, ps: &[f64]) -> Result<Vec<Touch>, (f64, f64)> {
+        let (a, b) = ps.split_at(ps.len() / 2);
+        let (a, b) = rayon::join(|| self.solve_each(kind, a), || self.solve_each(kind, b));
+        let mut out = a?;
+        out.extend(b?);
+        Ok(out)
+    }
+
+    /// Cold solves at `ps` in order with a memo of their own.
+    fn solve_each(&self, kind: PieceKind, ps: &[f64]) -> Result<Vec<Touch>, (f64, f64)> {
+        let mut memo = ScanMemo::default();
+        ps.iter()
+            .map(|&p| self.solve_with_memo(kind, p, &mut memo))
+            .collect()
     }
 
     fn table(
@@ -454,10 +506,7 @@ impl ContactPath {
         let n = table_nodes(kind, p0, p1);
         let at = |p: f64| self.solve(kind, p, None).map(|t| t.tcp);
         let ps: Vec<f64> = (0..=n).map(|i| table_param(p0, p1, n, i)).collect();
-        let touches: Vec<Touch> = ps
-            .iter()
-            .map(|&p| self.solve(kind, p, None))
-            .collect::<Result<_, _>>()?;
+        let touches = self.cold_solves(kind, &ps)?;
         let cs: Vec<Vector3<f64>> = touches.iter().map(|t| t.tcp).collect();
         let mut cuts = Vec::new();
         let mut last_dir: Option<(Vector3<f64>, usize)> = None;
@@ -514,7 +563,11 @@ impl ContactPath {
         let grid: Vec<f64> = (0..=n)
             .map(|i| s0 + (s1 - s0) * i as f64 / n as f64)
             .collect();
-        let flags: Vec<bool> = grid.iter().map(|&s| touched(s)).collect::<Result<_, _>>()?;
+        let flags: Vec<bool> = self
+            .cold_solves(PieceKind::Surface, &grid)?
+            .iter()
+            .map(|t| t.lift_mm.abs() < TOUCHED_LIFT_MM)
+            .collect();
         if !flags.iter().any(|f| *f) {
             return Ok(vec![(s0, s1)]);
         }
@@ -573,8 +626,8 @@ impl ContactPath {
             shape,
             pieces: Vec::new(),
             durations: Vec::new(),
-            edge_ends: std::cell::OnceCell::new(),
-            scan_memo: std::cell::RefCell::new(ScanMemo::default()),
+            edge_ends: std::sync::OnceLock::new(),
+            scan_memo: std::sync::Mutex::new(ScanMemo::default()),
         };
         let length = cp.path.length_mm();
         let edge = cp.path.wall_start_mm();
@@ -1442,7 +1495,6 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     // the contact is planned, and is built beside it with the way to the bowl.
     // Otherwise it waits for the last contact sample.
     let single_pass = spiral_turns.is_none() && passes == 1;
-    let parallel = crate::two_threads();
     // Failures in time order: on the way to the bowl, at the first contact, in contact.
     let first_contact = match first_contact {
         Ok(s) => s,
@@ -1476,22 +1528,17 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     };
     // Where the last contact sample falls unless the contact is retimed.
     let at_expected = i_contact + 2 * index(surface_s, dt);
-    let (to_bowl, in_contact, early_return) = if single_pass && parallel {
-        std::thread::scope(|scope| {
-            let contact = scope.spawn(|| in_contact(&mut pass, first_contact).map(contact_part));
-            let a = to_bowl().map(bowl_part);
-            let r = to_ready(first_contact, at_expected).map(ready_part);
-            let c = contact
-                .join()
-                .unwrap_or_else(|p| std::panic::resume_unwind(p));
-            (a, c, Some(r))
-        })
-    } else if single_pass {
-        (
-            to_bowl().map(bowl_part),
-            in_contact(&mut pass, first_contact).map(contact_part),
-            Some(to_ready(first_contact, at_expected).map(ready_part)),
-        )
+    let (to_bowl, in_contact, early_return) = if single_pass {
+        let ((a, r), c) = rayon::join(
+            || {
+                (
+                    to_bowl().map(bowl_part),
+                    to_ready(first_contact, at_expected).map(ready_part),
+                )
+            },
+            || in_contact(&mut pass, first_contact).map(contact_part),
+        );
+        (a, c, Some(r))
     } else {
         (
             to_bowl().map(bowl_part),
@@ -1599,12 +1646,14 @@ mod tests {
                 });
             }
         }
+        let one_thread = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
         for cell in [Cell::default(), Cell::inverted()] {
             for req in &requests {
                 let two = plan(&cell, req);
-                crate::ONE_THREAD.with(|c| c.set(true));
-                let one = plan(&cell, req);
-                crate::ONE_THREAD.with(|c| c.set(false));
+                let one = one_thread.install(|| plan(&cell, req));
                 assert_eq!(format!("{two:?}"), format!("{one:?}"), "{:?}", req.kind);
             }
         }
