@@ -108,6 +108,10 @@ impl Default for Limits {
     }
 }
 
+/// The most samples a plan may hold: 5·10⁶ (about 0.9 GB of samples; the default
+/// plan holds 27 501).
+pub const MAX_PLAN_SAMPLES: f64 = 5e6;
+
 /// A planning request.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanRequest {
@@ -221,6 +225,29 @@ impl PlanRequest {
             "",
         )?;
         in_range("sample period (s)", l.sample_period_s, 1e-4, 0.1, "s")?;
+        // The plan is held in memory at the sample period: bound its length (a
+        // conservative estimate of every part) before anything is allocated.
+        let passes = match self.kind {
+            TrajectoryKind::Passes(n) => f64::from(n),
+            _ => 1.0,
+        };
+        let turns = match self.kind {
+            TrajectoryKind::Spiral { turns } => turns,
+            _ => 0.0,
+        };
+        let duration_s = t.contact_end_s
+            + passes
+                * (t.contact_end_s - t.contact_start_s + 2.0 * t.index_lift_s + t.index_dwell_s)
+            + turns * t.spiral_turn_s
+            + t.return_s
+            + t.final_hold_s;
+        in_range(
+            "plan length (samples)",
+            duration_s / l.sample_period_s,
+            0.0,
+            MAX_PLAN_SAMPLES,
+            "samples (the timeline's times over the sample period)",
+        )?;
         Ok(self)
     }
 }

@@ -41,7 +41,10 @@
 //! single radial pass the last contact sample is the mirror of the first, so the two
 //! outer parts are built beside the contact, on a second thread of rayon's pool where it
 //! has one (`rayon::join`; each part is also checked there, see [`crate::check`]);
-//! the result is the same bit for bit.
+//! the result is the same bit for bit whichever thread builds what, and as building
+//! the way back after the contact. (Solving the first contact on its own, at exactly
+//! the planned point rather than at the approach's last interpolated one, moved
+//! Trajectory 1's first contact by rounding, ~1e-13 mm, on a few angles.)
 //!
 //! Everything in the meridian frame of [`crate::contact`] is mapped to the world by
 //! `world = O_bowl + Rz(ψ)·p`, ψ the azimuth of the contact location (0 for radial
@@ -890,36 +893,25 @@ impl Builder<'_> {
             let r = UnitQuaternion::from_euler_angles(w.roll, w.pitch, w.yaw);
             (key, self.ik.orient(self.arm, &r))
         });
-        let sol = oriented
-            .solve_label(&sp, self.stance, &self.q)
-            .map_err(|e| {
-                // σ_min is reported at the joints the solve started from.
-                let prev = [Sample {
-                    time_s: time,
-                    sp_mm: sp,
-                    yaw_pitch_roll: [w.yaw, w.pitch, 0.0],
-                    contact_mm: None,
-                    joints_rad: self.q,
-                    expected_contact: false,
-                    event: None,
-                    azimuth_rad: None,
-                    motion: Motion::Cartesian,
-                    mirror_of: None,
-                }];
-                with_sigma(ik_failure(e, time, w, azimuth), self.arm, &prev)
-            })?;
-        self.samples.push(Sample {
+        // The sample with the joints the solve starts from, where σ_min is reported
+        // should it fail.
+        let mut sample = Sample {
             time_s: time,
             sp_mm: sp,
             yaw_pitch_roll: [w.yaw, w.pitch, 0.0],
             contact_mm: contact,
-            joints_rad: sol.joints_rad,
+            joints_rad: self.q,
             expected_contact: contact.is_some(),
             event,
             azimuth_rad: azimuth,
             motion: Motion::Cartesian,
             mirror_of: None,
-        });
+        };
+        let sol = oriented
+            .solve_label(&sp, self.stance, &self.q)
+            .map_err(|e| with_sigma(ik_failure(e, time, w, azimuth), self.arm, &[sample]))?;
+        sample.joints_rad = sol.joints_rad;
+        self.samples.push(sample);
         self.q = sol.joints_rad;
         Ok(())
     }
@@ -929,40 +921,40 @@ impl Builder<'_> {
         self.origin + rz(psi) * p
     }
 
-    /// Straight line (quintic) from the current S_p to `to` at fixed orientation.
+    /// Straight line (quintic) from the current S_p to `to` at fixed orientation, `n`
+    /// samples of which the first `count` are pushed.
     fn line(
         &mut self,
         to: Vector3<f64>,
         yaw: f64,
         pitch: f64,
         n: usize,
-        last_event: Option<Event>,
+        count: usize,
     ) -> Result<(), PlanError> {
         let from = self.samples.last().map(|s| s.sp_mm).unwrap_or(to);
-        for k in 1..=n {
+        for k in 1..=count.min(n) {
             let (sig, _, _) = quintic(k as f64 / n as f64);
-            let ev = if k == n { last_event } else { None };
-            self.push_cartesian(from + (to - from) * sig, yaw, pitch, None, None, ev)?;
+            self.push_cartesian(from + (to - from) * sig, yaw, pitch, None, None, None)?;
         }
         Ok(())
     }
 
     /// Trajectory 1's curved approach along `arc` (or, `reverse`, its departure) at
-    /// ψ = 0 with the tool at `pitch`, the arc's angle following a quintic.
+    /// ψ = 0 with the tool at `pitch`, the arc's angle following a quintic; `n`
+    /// samples of which the first `count` are pushed.
     fn arc(
         &mut self,
         arc: &ApproachArc,
         pitch: f64,
         n: usize,
         reverse: bool,
-        last_event: Option<Event>,
+        count: usize,
     ) -> Result<(), PlanError> {
-        for k in 1..=n {
+        for k in 1..=count.min(n) {
             let (sig, _, _) = quintic(k as f64 / n as f64);
             let x = if reverse { 1.0 - sig } else { sig };
-            let ev = if k == n { last_event } else { None };
             let w = self.world(&arc.point(x), 0.0);
-            self.push_cartesian(w, 0.0, pitch, None, None, ev)?;
+            self.push_cartesian(w, 0.0, pitch, None, None, None)?;
         }
         Ok(())
     }
@@ -1197,7 +1189,7 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     };
     let line_min_s = quintic_duration(approach_len, LINE_SPEED_MM_S, LINE_ACCELERATION_MM_S2, dt);
     let n_approach = i_contact as i64 - i_leave as i64 - n_joint as i64;
-    if (n_approach as f64) * dt < line_min_s - 1e-9 {
+    if n_approach < 1 || (n_approach as f64) * dt < line_min_s - 1e-9 {
         return Err(PlanError::Timeline(format!(
             "the joint move from ready to the pre-approach pose takes {joint_move_s:.3} s at {} rad/s and the approach {line_min_s:.3} s, \
              but leave ready ({} s) to first contact ({} s) leaves only {:.3} s",
@@ -1238,7 +1230,8 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     // To the bowl: hold at ready, joint move, the approach up to (not including) the
     // first contact.
     let to_bowl = || -> Result<Builder, PlanError> {
-        // Room for the whole plan, which is appended to it.
+        // Room for the whole of a single pass's plan, which is appended to it (a
+        // longer one grows).
         let mut b = builder(
             0,
             i_contact
@@ -1252,13 +1245,12 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
             s.event = Some(Event::LeaveReady);
         }
         b.joint_move(q_pre, n_joint, None, None);
-        if trajectory1 {
-            b.arc(&arc, pitch0, n_approach, false, None)?;
-        } else {
-            b.line(first_sp, yaw0, pitch0, n_approach, None)?;
-        }
         // Its last sample is the first contact, solved above.
-        b.samples.pop();
+        if trajectory1 {
+            b.arc(&arc, pitch0, n_approach, false, n_approach - 1)?;
+        } else {
+            b.line(first_sp, yaw0, pitch0, n_approach, n_approach - 1)?;
+        }
         Ok(b)
     };
 
@@ -1345,7 +1337,7 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
             if p > 0 {
                 // Lift, let the chuck index the bowl by 360°/N, descend.
                 let n_lift = index(tl.index_lift_s, dt).max(1);
-                b.line(pre_sp, 0.0, pitch0, n_lift, None)?;
+                b.line(pre_sp, 0.0, pitch0, n_lift, n_lift)?;
                 let i_dwell_end = b.samples.len() + index(tl.index_dwell_s, dt);
                 let q = b.q;
                 let mut first_dwell = true;
@@ -1362,7 +1354,7 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
                     first_dwell = false;
                     b.samples.push(s);
                 }
-                b.line(first_sp, 0.0, pitch0, n_lift, None)?;
+                b.line(first_sp, 0.0, pitch0, n_lift, n_lift)?;
                 if let Some(s) = b.samples.last_mut() {
                     s.contact_mm = Some(b_world(origin, &first.contact, 0.0));
                     s.expected_contact = true;
@@ -1480,9 +1472,15 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
             )));
         }
         if trajectory1 {
-            b.arc(&arc, pitch0, n_depart as usize, true, None)?;
+            b.arc(&arc, pitch0, n_depart as usize, true, n_depart as usize)?;
         } else {
-            b.line(leave_to, leave_yaw, leave_pitch, n_depart as usize, None)?;
+            b.line(
+                leave_to,
+                leave_yaw,
+                leave_pitch,
+                n_depart as usize,
+                n_depart as usize,
+            )?;
         }
         b.joint_move(ready, n_back, None, Some(Event::ReadyReached));
         let i_end = b.samples.len() + index(tl.final_hold_s, dt);
@@ -1495,6 +1493,8 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     // the contact is planned, and is built beside it with the way to the bowl.
     // Otherwise it waits for the last contact sample.
     let single_pass = spiral_turns.is_none() && passes == 1;
+    #[cfg(test)]
+    let single_pass = single_pass && !tests::BACK_AFTER_CONTACT.with(|c| c.get());
     // Failures in time order: on the way to the bowl, at the first contact, in contact.
     let first_contact = match first_contact {
         Ok(s) => s,
@@ -1514,51 +1514,58 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
             check::Evaluation::Certified,
         )
     };
-    let bowl_part = |b: Builder| {
-        let c = check(&b.samples, 0..b.samples.len().saturating_sub(1));
-        (b.samples, c)
+    let checked = |samples: Vec<Sample>, range: std::ops::Range<usize>| {
+        let c = check(&samples, range);
+        (samples, c)
     };
-    let contact_part = |b: Builder| {
-        let c = check(&b.samples, 1..b.samples.len().saturating_sub(1));
-        (b.samples, c)
-    };
-    let ready_part = |b: Builder| {
-        let c = check(&b.samples, 1..b.samples.len());
-        (b.samples, c)
+    let back_part = |samples: Vec<Sample>| {
+        let n = samples.len();
+        checked(samples, 1..n)
     };
     // Where the last contact sample falls unless the contact is retimed.
     let at_expected = i_contact + 2 * index(surface_s, dt);
-    let (to_bowl, in_contact, early_return) = if single_pass {
-        let ((a, r), c) = rayon::join(
-            || {
-                (
-                    to_bowl().map(bowl_part),
-                    to_ready(first_contact, at_expected).map(ready_part),
-                )
-            },
-            || in_contact(&mut pass, first_contact).map(contact_part),
-        );
-        (a, c, Some(r))
-    } else {
-        (
-            to_bowl().map(bowl_part),
-            in_contact(&mut pass, first_contact).map(contact_part),
-            None,
-        )
-    };
+    let ((to_bowl, early_return), in_contact) = rayon::join(
+        || {
+            let bowl = to_bowl().map(|b| {
+                let n = b.samples.len();
+                checked(b.samples, 0..n.saturating_sub(1))
+            });
+            let back = single_pass
+                .then(|| to_ready(first_contact, at_expected).map(|b| back_part(b.samples)));
+            (bowl, back)
+        },
+        || {
+            in_contact(&mut pass, first_contact).map(|b| {
+                let n = b.samples.len();
+                checked(b.samples, 1..n.saturating_sub(1))
+            })
+        },
+    );
     let (mut samples, bowl_check) = to_bowl?;
     let (contact, contact_check) = in_contact?;
     let at = samples.len() + contact.len() - 1;
     let last = *contact.last().expect("starts with the first contact");
     let (back, back_check) = match early_return {
-        Some(r) if at == at_expected => r?,
-        // Retimed, or more than one pass: built (again) where the contact ends.
-        _ => ready_part(to_ready(last, at)?),
+        Some(Ok(done)) if at == at_expected => done,
+        // Retimed: the way back depends only on the last contact sample's pose and
+        // joints, which are the first contact's; only its times move (to those a
+        // builder starting at `at` gives), and it is checked again.
+        Some(Ok((mut back, _))) => {
+            for (j, s) in back.iter_mut().enumerate() {
+                s.time_s = (at + j) as f64 * dt;
+            }
+            back_part(back)
+        }
+        Some(Err(e)) if at == at_expected => return Err(e),
+        // A failure whose time moved with the contact's end, or more than one pass:
+        // built where the contact ends.
+        _ => back_part(to_ready(last, at)?.samples),
     };
     samples.extend_from_slice(&contact);
     samples.extend_from_slice(&back[1..]);
     let first_edge = check(&samples, i_contact.saturating_sub(1)..i_contact + 1);
-    let last_edge = check(&samples, at..at + 1);
+    // (A contact of one sample is the first contact, already at the first edge.)
+    let last_edge = check(&samples, at.max(i_contact + 1)..at + 1);
     let report = check::merge_parts([bowl_check, first_edge, contact_check, last_edge, back_check])
         .map_err(|e| with_sigma(e, &arm, &samples))?;
     Ok(Plan {
@@ -1621,14 +1628,21 @@ mod tests {
     use crate::contact::pad_signed_distance;
     use cell::BowlDimensions;
 
-    /// Property: planning on two threads gives the plan (or the failure) of planning
-    /// on one, bit for bit: Trajectories 1 and 2 (the parts built side by side),
-    /// passes and the spiral (the way back after the contact), in both orientation
-    /// modes, on the upright and the inverted cell, and a timeline whose way back
-    /// cannot fit (a failure in the part built beside the contact, whose time must
-    /// still be where the contact ends).
+    thread_local! {
+        /// Set by a test to build the way back after the contact, as for a spiral,
+        /// even for a single radial pass (see [`plan`]).
+        pub(super) static BACK_AFTER_CONTACT: std::cell::Cell<bool> =
+            const { std::cell::Cell::new(false) };
+    }
+
+    /// Property: the plan (or the failure) is the same bit for bit whether its parts
+    /// are built on two threads or on one, and whether the way back of a single pass
+    /// is built beside the contact from the first contact or after it from the last
+    /// contact sample: Trajectories 1 and 2, passes and the spiral in both orientation
+    /// modes (normal mode retimes the contact, moving the way back), on the upright
+    /// and the inverted cell, and a timeline whose way back cannot fit.
     #[test]
-    fn two_threads_plan_what_one_thread_plans() {
+    fn the_plan_depends_on_neither_threads_nor_the_order_of_its_parts() {
         let mut cramped = PlanRequest::default();
         cramped.timeline.return_s = 0.5;
         let mut requests = vec![cramped];
@@ -1652,9 +1666,13 @@ mod tests {
             .unwrap();
         for cell in [Cell::default(), Cell::inverted()] {
             for req in &requests {
-                let two = plan(&cell, req);
-                let one = one_thread.install(|| plan(&cell, req));
-                assert_eq!(format!("{two:?}"), format!("{one:?}"), "{:?}", req.kind);
+                let two = format!("{:?}", plan(&cell, req));
+                let one = format!("{:?}", one_thread.install(|| plan(&cell, req)));
+                BACK_AFTER_CONTACT.with(|c| c.set(true));
+                let after = format!("{:?}", plan(&cell, req));
+                BACK_AFTER_CONTACT.with(|c| c.set(false));
+                assert_eq!(two, one, "{:?} {:?}", req.kind, req.orientation);
+                assert_eq!(two, after, "{:?} {:?}", req.kind, req.orientation);
             }
         }
     }

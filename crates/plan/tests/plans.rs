@@ -404,6 +404,12 @@ fn bad_input_gets_a_clear_error() {
             .to_string()
             .contains("3.14")
     );
+    // A timeline too long to hold is refused before anything is allocated (1e9 s of
+    // return took the process down when the plan sized its samples from it).
+    let mut req = PlanRequest::default();
+    req.timeline.return_s = 1e9;
+    let m = plan(&Cell::default(), &req).unwrap_err().to_string();
+    assert!(m.contains("plan length") && m.contains("5000000"), "{m}");
 }
 
 /// Property: a plan written to CSV and parsed back gives the same samples.
