@@ -469,7 +469,7 @@ fn touch_with(
 }
 
 /// Accuracy assumed of an exact touch from [`touch`]: its lift is found to
-/// [`LIFT_TOLERANCE_MM`] (1e-7 mm), and so the tool's least signed distance to the
+/// `LIFT_TOLERANCE_MM` (1e-7 mm), and so the tool's least signed distance to the
 /// surface is within this of zero, mm.
 pub const TOUCH_ACCURACY_MM: f64 = 1e-7;
 
