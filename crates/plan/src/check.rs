@@ -253,14 +253,14 @@ fn keep_earliest(slot: &mut Option<PlanError>, e: PlanError) {
 /// evaluated samples and the certified bounds respectively.
 ///
 /// The samples are checked in two parts (`split_for_checks`), the later one on a
-/// second thread of rayon's pool where it has one (`rayon::join`): every check is sample by sample or over
-/// windows of three samples, which read across the split, and the certificates
-/// start afresh in each part, so the parts' results merge into exactly the outcome
-/// and report of checking in one part (the earlier part's failure wins; extremes
-/// keep the earlier part's on a tie, as the strict comparisons do sample by sample),
-/// but for the exactly evaluated σ_min nodes, which are also placed at the split.
-/// The split is fixed by the samples, not by the machine, so the report is the same
-/// everywhere.
+/// second thread of rayon's pool where it has one (`rayon::join`). Every check is
+/// sample by sample or over windows of three samples, which read across the split,
+/// and the certificates start afresh in each part, so the parts' results merge into
+/// exactly the outcome and report of checking in one part (the earlier part's
+/// failure wins; extremes keep the earlier part's on a tie, as the strict
+/// comparisons do sample by sample), but for the exactly evaluated σ_min nodes,
+/// which are also placed at the split. The split is fixed by the samples, not by
+/// the machine, so the report is the same everywhere.
 pub fn check_all_with(
     cell: &Cell,
     nominal: &BowlProfile,
