@@ -98,20 +98,26 @@ fn certified_and_exhaustive_checks_agree_on_the_plans() {
         assert_eq!(c.worst_contact_gap_mm, e.worst_contact_gap_mm, "{name}");
         let (cl, el) = (c.least_body_clearance, e.least_body_clearance);
         assert!((cl.0 - el.0).abs() <= 1e-9, "{name}: {cl:?} vs {el:?}");
-        assert!(
-            c.closest_singularity.0 >= e.closest_singularity.0,
-            "{name}: {:?} vs {:?}",
-            c.closest_singularity,
-            e.closest_singularity
-        );
-        assert!(
-            c.singularity_lower_bound <= e.closest_singularity.0,
-            "{name}"
-        );
-        assert!(
-            c.singularity_lower_bound > 0.5 * e.closest_singularity.0,
-            "{name}"
-        );
+        // A certified σ_min report: its closest approach over a subset of the samples
+        // (not below the exhaustive one), its lower bound below the exhaustive
+        // minimum and above half of it.
+        let sigma_bounds_hold = |r: &CheckReport, who: &str| {
+            assert!(
+                r.closest_singularity.0 >= e.closest_singularity.0,
+                "{name} ({who}): {:?} vs {:?}",
+                r.closest_singularity,
+                e.closest_singularity
+            );
+            assert!(
+                r.singularity_lower_bound <= e.closest_singularity.0,
+                "{name} ({who})"
+            );
+            assert!(
+                r.singularity_lower_bound > 0.5 * e.closest_singularity.0,
+                "{name} ({who})"
+            );
+        };
+        sigma_bounds_hold(&c, "certified");
         // The planner checks its parts where it builds them, so its σ_min nodes sit
         // elsewhere: the same report but for σ_min, which keeps the same bounds.
         let r = p.report;
@@ -124,15 +130,7 @@ fn certified_and_exhaustive_checks_agree_on_the_plans() {
             c,
             "{name}: the planner's report is the certified one"
         );
-        assert!(r.closest_singularity.0 >= e.closest_singularity.0, "{name}");
-        assert!(
-            r.singularity_lower_bound <= e.closest_singularity.0,
-            "{name}"
-        );
-        assert!(
-            r.singularity_lower_bound > 0.5 * e.closest_singularity.0,
-            "{name}"
-        );
+        sigma_bounds_hold(&r, "planner");
     }
 }
 
