@@ -341,17 +341,6 @@ impl ContactPath {
         self.solve_pitched_in(kind, p, warm, None)
     }
 
-    /// A cold [`Self::solve`] with the scan memory `memo` instead of the path's own.
-    fn solve_with_memo(
-        &self,
-        kind: PieceKind,
-        p: f64,
-        memo: &mut ScanMemo,
-    ) -> Result<Touch, (f64, f64)> {
-        self.solve_pitched_in(kind, p, None, Some(memo))
-            .map(|(t, _)| t)
-    }
-
     /// [`Self::solve_pitched`] with the scan memory `memo`, or the path's own.
     fn solve_pitched_in(
         &self,
@@ -424,7 +413,10 @@ impl ContactPath {
     fn solve_each(&self, kind: PieceKind, ps: &[f64]) -> Result<Vec<Touch>, (f64, f64)> {
         let mut memo = ScanMemo::default();
         ps.iter()
-            .map(|&p| self.solve_with_memo(kind, p, &mut memo))
+            .map(|&p| {
+                self.solve_pitched_in(kind, p, None, Some(&mut memo))
+                    .map(|(t, _)| t)
+            })
             .collect()
     }
 
