@@ -90,15 +90,17 @@ fn bad_scenarios_exit_2_naming_the_key() {
 
 #[test]
 fn reproduce_prints_thesis_beside_simulated_and_checks_the_findings() {
-    // Protects the reproduction's contract on its smallest table (5.7: two trials):
-    // each cell reads `thesis | simulated`, finding 7 is decided (held or not held,
-    // with its numbers), the others say they were not run, and the report is written.
+    // Protects the reproduction's contract on a reduced set of tables (5.1, 5.7 and
+    // 5.8: eight runs): each cell reads `thesis | simulated`; the findings these
+    // tables decide hold on the fitted cell — 1 (the K_t weighting, and K_t = 0.125
+    // unstable), 7 (repeated trials agree) and 8a (f_p = 63 the worst Butterworth) —
+    // the others say they were not run, and the report is written.
     let dir = std::env::temp_dir().join(format!("bowlsand-repro-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let (code, stdout, stderr) = bowlsand(&[
         "reproduce",
         "--tables",
-        "5.7",
+        "5.1,5.7,5.8",
         "--jobs",
         "2",
         "--out",
@@ -109,14 +111,16 @@ fn reproduce_prints_thesis_beside_simulated_and_checks_the_findings() {
         stdout.contains("Table 5.7") && stdout.contains("1.7 | "),
         "{stdout}"
     );
+    for finding in ["1", "7", "8a"] {
+        assert!(
+            stdout
+                .lines()
+                .any(|l| l.starts_with(&format!("held: {finding} "))),
+            "finding {finding}:\n{stdout}"
+        );
+    }
     assert!(
-        stdout
-            .lines()
-            .any(|l| l.starts_with("held: 7 ") || l.starts_with("not held: 7 ")),
-        "{stdout}"
-    );
-    assert!(
-        stdout.lines().any(|l| l.starts_with("not run: 1 ")),
+        stdout.lines().any(|l| l.starts_with("not run: 2 ")),
         "{stdout}"
     );
     assert!(dir.join("reproduction.md").is_file());

@@ -13,6 +13,9 @@
 //! (unstable, refused) makes the candidate lose. The result — values, their
 //! ranges and reasons, and the agreement on the fit and held-out sets — is written
 //! as `data/cell_calibration.toml`, which every built-in scenario reads.
+//!
+//! What the fit set cannot identify is not fitted but assumed ([`ASSUMED`]): set
+//! before the fit and written to the same file, with its reason.
 
 use std::fmt::Write as _;
 
@@ -73,18 +76,31 @@ pub static PARAMETERS: &[Parameter] = &[
         why: "the common 3/32-3/16 inch finishing orbits; 5 mm is not tried: its orbit force needs a finer physics step than the runs' (at 0.5 ms, halving the step moved the force RMSE by 3 %, over the 2 % the step must meet)",
     },
     Parameter {
-        key: "cell.sensor_filter_hz",
-        candidates: &[125.0, 31.25, 7.8125],
-        plausible: (1.953, 500.0),
-        why: "the JR3 DSP's fixed filter choices; the thesis does not say which it used",
-    },
-    Parameter {
         key: "cell.bowl_deviation_scale",
         candidates: &[0.5, 1.0, 1.5],
         plausible: (0.5, 1.5),
         why: "around the thesis's stated tolerances (D ± 8, H ± 5, d_f ± 3 mm)",
     },
 ];
+
+/// A parameter the thesis does not give that the fit cannot identify, set by
+/// assumption instead: applied before the fit and written to the file beside the
+/// fitted ones, marked as assumed.
+pub struct Assumption {
+    /// Scenario key (`cell.…`).
+    pub key: &'static str,
+    /// The value assumed.
+    pub value: f64,
+    /// Why this value, and why it is not fitted.
+    pub why: &'static str,
+}
+
+/// The assumed parameters.
+pub static ASSUMED: &[Assumption] = &[Assumption {
+    key: "cell.sensor_filter_hz",
+    value: 31.25,
+    why: "the JR3 DSP's filter (its fixed choices are 500, 125, 31.25, 7.8 and 1.95 Hz; the thesis reads the sensor's analog outputs through a USB-6210 and does not say which). The fit set cannot tell them apart: the FO law's τ = 2.45 s hides the filter in Tables 5.1, 5.4 and 5.6, which have no PI row. 31.25 Hz is the one at which the thesis's PI/PD rows, which ran on the real cell, do not go unstable in free air by feeding the tool's sensed inertia back into p_o (at 125 Hz they do within 60 ms of leaving ready)",
+}];
 
 /// The fit's outcome.
 #[derive(Clone, Debug)]
@@ -144,7 +160,10 @@ fn with(base: &Scenario, values: &[(&'static str, f64)]) -> Result<Scenario, Lab
 /// Runs the procedure (module docs) from the preset values; `progress` gets a line
 /// per evaluation.
 pub fn calibrate(jobs: usize, progress: &(dyn Fn(&str) + Sync)) -> Result<Calibration, LabError> {
-    let base = Scenario::uncalibrated();
+    let base = with(
+        &Scenario::uncalibrated(),
+        &ASSUMED.iter().map(|a| (a.key, a.value)).collect::<Vec<_>>(),
+    )?;
     let fit_tables: Vec<String> = FIT_TABLES.iter().map(|t| t.to_string()).collect();
     // Each parameter starts at the candidate nearest its preset: the fit only ever
     // holds values it tried and the file says it tried.
@@ -251,6 +270,14 @@ pub fn calibration_toml(c: &Calibration) -> String {
     agreement_comment(&mut out, "fit set", &c.fit);
     agreement_comment(&mut out, "held-out set", &c.held_out);
     out.push_str("\n[cell]\n");
+    for a in ASSUMED {
+        let name = a.key.trim_start_matches("cell.");
+        let _ = writeln!(
+            out,
+            "# assumed, not fitted: {}\n{name} = {:?}",
+            a.why, a.value
+        );
+    }
     for (p, (key, v)) in PARAMETERS.iter().zip(&c.values) {
         let name = key.trim_start_matches("cell.");
         let _ = writeln!(
@@ -280,6 +307,12 @@ mod tests {
                 let mut s = Scenario::default();
                 s.apply_overrides(&[format!("{}={c:?}", p.key)]).unwrap();
             }
+        }
+        for a in ASSUMED {
+            assert!(PARAMETERS.iter().all(|p| p.key != a.key), "{}", a.key);
+            let mut s = Scenario::default();
+            s.apply_overrides(&[format!("{}={:?}", a.key, a.value)])
+                .unwrap();
         }
     }
 
@@ -341,6 +374,7 @@ mod tests {
             PARAMETERS[0].candidates[0]
         );
         assert_eq!(s.cell.torque_per_volt_scale, PARAMETERS[1].candidates[0]);
-        assert_eq!(s.cell.bowl_deviation_scale, PARAMETERS[6].candidates[0]);
+        assert_eq!(s.cell.bowl_deviation_scale, PARAMETERS[5].candidates[0]);
+        assert_eq!(s.cell.sensor_filter_hz, ASSUMED[0].value);
     }
 }

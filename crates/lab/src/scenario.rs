@@ -226,11 +226,11 @@ impl CellParameters {
 pub static CELL_CALIBRATION_TOML: &str = include_str!("../../../data/cell_calibration.toml");
 
 /// The scenarios' physics step, s: 0.4 ms (five per 2 ms control period). On the
-/// default (fitted) scenario halving it to 0.2 ms changes the force RMSEs by 1.5 % and
-/// 0.2 % (6.02/4.78 → 5.93/4.77 N), inside the 2 % the step must meet (issue 4;
-/// `tests/runs.rs` checks the bound). The 0.5 ms used before missed it (2.1 %) once the
-/// fit chose the motors' back-EMF damping and a 1.5× torque gain: the stiffer, damped
-/// servo passes more of the 133 Hz orbit, which 0.5 ms samples 15 times a turn.
+/// default (fitted) scenario halving it to 0.2 ms changes the force RMSEs by 0.02 % and
+/// 0.09 % (4.294/4.435 → 4.295/4.439 N), inside the 2 % the step must meet (issue 4;
+/// `tests/runs.rs` checks the bound). The step is set by the 133 Hz orbit: with the
+/// JR3 filter at 125 Hz (an earlier fit) the same halving moved them by 1.5 %, and a
+/// 0.5 ms step, 15 samples an orbit turn, by 2.1 %.
 pub const DEFAULT_PHYSICS_STEP_S: f64 = 4e-4;
 
 /// A complete run description (module docs).
