@@ -135,12 +135,17 @@ impl ThesisRow {
     /// The row's scenario: `base` with the row's parameters typed in.
     pub fn scenario(&self, base: &Scenario) -> Scenario {
         let mut s = base.clone();
-        s.name = format!("table-{}-{}", self.table, self.row)
-            .to_lowercase()
-            .replace([' ', '(', ')'], "-")
-            .replace("--", "-")
-            .trim_end_matches('-')
-            .to_string();
+        // A file name: letters, digits and '.' kept, every other run of characters
+        // (spaces, brackets, the '/' of "FOPI/PD") one '-'.
+        let mut name = String::new();
+        for c in format!("table-{}-{}", self.table, self.row).chars() {
+            if c.is_alphanumeric() || c == '.' {
+                name.extend(c.to_lowercase());
+            } else if !name.ends_with('-') {
+                name.push('-');
+            }
+        }
+        s.name = name.trim_end_matches('-').to_string();
         s.description = format!("{}: {}", self.label(), self.controller);
         s.tool = ToolKind::from_name(&self.tool);
         s.trajectory = if self.trajectory == 1 {
@@ -560,8 +565,19 @@ mod tests {
             .scenario(&base);
         assert_eq!(pd.controller.activation, Activation::Never);
         assert_eq!(pd.tool, ToolKind::None);
+        // Each row's figures go to a directory of its own: names are single path
+        // components ("FOPI/PD with BTU" once made a nested directory), and distinct.
         let names: Vec<String> = rows.iter().map(|r| r.scenario(&base).name).collect();
-        assert!(names.iter().all(|n| !n.contains(' ')));
+        for n in &names {
+            assert!(
+                n.chars()
+                    .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || "-.".contains(c)),
+                "{n}"
+            );
+        }
+        assert!(names.contains(&"table-5.5-fopi-pd-with-btu".to_string()));
+        let unique: std::collections::BTreeSet<&String> = names.iter().collect();
+        assert_eq!(unique.len(), names.len());
     }
 
     #[test]

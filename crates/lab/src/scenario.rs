@@ -425,6 +425,9 @@ pub enum KeyKind {
     Choice(&'static [&'static str]),
     /// Free text.
     Text,
+    /// A name that is one path component (output directories are named by it): not
+    /// empty, not `.` or `..`, without `/`, `\\` or control characters.
+    FileName,
     /// A trajectory: `1`, `2`, `spiral`, `spiral:TURNS`, `passes:N`.
     Trajectory,
 }
@@ -449,6 +452,9 @@ impl KeyKind {
                     .join(", ")
             ),
             KeyKind::Text => "a string".into(),
+            KeyKind::FileName => {
+                "a name usable as a directory name (not empty, not \".\" or \"..\", without '/', '\\' or control characters)".into()
+            }
             KeyKind::Trajectory => {
                 "\"1\", \"2\", \"spiral\", \"spiral:TURNS\" or \"passes:N\" (N from 1 to 64)".into()
             }
@@ -465,6 +471,12 @@ impl KeyKind {
             (KeyKind::Integer { min, max }, Value::Integer(i)) => (*min..=*max).contains(i),
             (KeyKind::Choice(c), Value::Text(s)) => c.contains(&s.as_str()),
             (KeyKind::Text, Value::Text(_)) => true,
+            (KeyKind::FileName, Value::Text(s)) => {
+                !s.is_empty()
+                    && s != "."
+                    && s != ".."
+                    && !s.chars().any(|c| c == '/' || c == '\\' || c.is_control())
+            }
             (KeyKind::Trajectory, Value::Text(s)) => parse_trajectory(s).is_some(),
             _ => false,
         }
@@ -598,7 +610,7 @@ pub static KEYS: &[KeySpec] = &[
     KeySpec {
         key: "scenario.name",
         doc: "short name, used in output file names",
-        kind: KeyKind::Text,
+        kind: KeyKind::FileName,
         get: |s| Value::Text(s.name.clone()),
         set: |s, v| s.name = v.text().into(),
     },
@@ -1217,6 +1229,16 @@ mod tests {
         assert!(matches!(e, ScenarioError::BadOverride(_)));
         let e = s.apply_overrides(&["controller.kp_p=nan"]).unwrap_err();
         assert!(e.to_string().contains("--set"), "{e}");
+        // The name becomes a directory under runs/: a path is refused, not followed.
+        for bad in ["../../etc", "a/b", "..", ""] {
+            let e = Scenario::from_toml_str(&format!("[scenario]\nname = \"{bad}\"\n"))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("scenario.name") && e.contains("directory name"),
+                "{bad}: {e}"
+            );
+        }
     }
 
     #[test]
