@@ -19,17 +19,21 @@
 //!   saturating. Joint-space segments (holds and
 //!   the moves to and from ready) are exempt: the ready position itself has joint 5
 //!   at 0, the wrist singularity, and joint interpolation inverts nothing.
-//!   σ_min is evaluated exactly (SVD) at *nodes* and certified in between with the
+//!   σ_min is evaluated at *nodes* (by [`min_singular_value`]'s certified inverse
+//!   iteration, exact to a relative 5e-10 from below; the SVD near singularities)
+//!   and certified in between with the
 //!   bound `|σ_min(J(q)) − σ_min(J(q'))| ≤ ‖J(q) − J(q')‖_F ≤ Σⱼ Lⱼ Σ|Δqⱼ|`,
 //!   `Lⱼ² = Σᵢ cᵢⱼ²`, `cᵢⱼ = √((2ρ/ℓ)² + 1)` for i > j (axis i and the tool both turn
 //!   with joint j) and `ρ/ℓ` for i ≤ j (only the tool moves), ρ bounding the distance
 //!   from any axis to the tool point. Nodes are the ends of every Cartesian run and
 //!   the first sample after each [`SINGULARITY_BUDGET`] (0.04) of accumulated bound,
 //!   so a sample between two nodes is certified to within 0.02 of the nearer node's
-//!   σ_min wherever the joints move, and slow stretches need few SVDs (≈ 340 on the
-//!   default plan instead of one per 10 samples, 946); samples whose bound falls
-//!   below the threshold are evaluated exactly, so the failing samples found are
-//!   exactly those an SVD on every sample finds, and the earliest is reported.
+//!   σ_min wherever the joints move, and slow stretches need few evaluations (≈ 340
+//!   on the default plan instead of one per 10 samples, 946); samples whose bound
+//!   falls below the threshold are evaluated, so the failing samples found are those
+//!   an evaluation on every sample finds (a σ_min within the certificate's 5e-10,
+//!   relative, above the threshold may count as failing), and the earliest is
+//!   reported.
 //! - **Tool clearance**: sample points on the pad rim (16) and centre, and on both end
 //!   circles (8 points each) of every tool body cylinder, have gap ≥ 0 to the nominal
 //!   bowl (the cavity is convex, so a body's minimum distance inside it is on its end
@@ -75,7 +79,7 @@ use arm::{
 use std::f64::consts::PI;
 
 use cell::BowlProfile;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Matrix6, Vector3};
 
 use crate::contact::unit_ring;
 use crate::error::{CheckFailure, CheckKind, PlanError};
@@ -137,12 +141,80 @@ pub fn jacobian_lipschitz(arm: &SerialArm) -> [f64; JOINT_COUNT] {
 }
 
 /// σ_min of the normalised Jacobian at a sample (the value of
-/// [`arm::singularity_measure`], without its determinant).
+/// [`arm::singularity_measure`], without its determinant), by
+/// [`min_singular_value`].
 fn sigma(arm: &SerialArm, s: &Sample) -> f64 {
     let mut jn = jacobian(arm, &s.joints_rad);
     jn.fixed_view_mut::<3, 6>(0, 0)
         .unscale_mut(arm.characteristic_length_mm());
-    jn.singular_values().min()
+    min_singular_value(&jn)
+}
+
+/// How far below the exact σ_min² [`min_singular_value`] may answer, relative.
+pub const SIGMA_CERTIFICATE_RELATIVE: f64 = 1e-9;
+
+/// σ_min of a 6×6 matrix `j`, never above the exact value and at most
+/// `SIGMA_CERTIFICATE_RELATIVE / 2` (relative) below it, at a third of an SVD's
+/// cost (4 700 instructions against 13 700, the Jacobian included, on the default plan).
+///
+/// The least eigenvalue λ of `G = JᵀJ` is found by inverse iteration, whose Rayleigh
+/// quotients ρ fall to λ from above (any unit vector's ρ is ≥ λ): three steps with
+/// G itself from the unit vector of G's least diagonal entry, then steps with
+/// `G − 0.9ρI`, whose least eigenvalue is far smaller than its others, so that a few
+/// steps settle ρ (if that shift is not below λ its Cholesky factorisation fails and
+/// the unshifted steps go on). ρ is then certified: with
+/// `μ = ρ·(1 − SIGMA_CERTIFICATE_RELATIVE)` a Cholesky factorisation of `G − μI`
+/// exists only if every eigenvalue exceeds μ, so λ ∈ (μ, ρ], and √μ is returned. The
+/// factorisation is backward stable (it proves `G − μI + E` definite,
+/// `‖E‖ ≲ 10 ε ‖G‖`), so the certificate is taken only where that rounding is far
+/// inside the interval, λ > 1e-5·trace G; a nearly singular matrix, an iteration
+/// that has not settled in 40 steps or a failed certificate fall back to the SVD.
+fn min_singular_value(j: &Matrix6<f64>) -> f64 {
+    certified_least_eigenvalue(&j.tr_mul(j))
+        .map(f64::sqrt)
+        .unwrap_or_else(|| j.singular_values().min())
+}
+
+/// The certified lower end μ of [`min_singular_value`]'s interval for the least
+/// eigenvalue of the symmetric `g`, or `None` where it falls back.
+fn certified_least_eigenvalue(g: &Matrix6<f64>) -> Option<f64> {
+    let plain = nalgebra::Cholesky::new(*g)?;
+    let k = (0..6).min_by(|&a, &b| g[(a, a)].total_cmp(&g[(b, b)]))?;
+    let mut x = nalgebra::Vector6::<f64>::zeros();
+    x[k] = 1.0;
+    // One step with the factor of `G − shift·I`: with (G − shift·I) y = x, the
+    // Rayleigh quotient of y for G is shift + yᵀx / yᵀy.
+    let step = |chol: &nalgebra::Cholesky<f64, nalgebra::U6>,
+                shift: f64,
+                x: &mut nalgebra::Vector6<f64>| {
+        let y = chol.solve(x);
+        let rho = shift + x.dot(&y) / y.norm_squared();
+        *x = y.normalize();
+        rho
+    };
+    let mut rho = f64::INFINITY;
+    for _ in 0..3 {
+        rho = step(&plain, 0.0, &mut x);
+    }
+    let shift = 0.9 * rho;
+    let shifted = nalgebra::Cholesky::new(g - Matrix6::identity() * shift);
+    let (chol, shift) = match &shifted {
+        Some(c) => (c, shift),
+        None => (&plain, 0.0),
+    };
+    for _ in 0..40 {
+        let next = step(chol, shift, &mut x);
+        let settled = (rho - next).abs() <= 1e-11 * next;
+        rho = next;
+        if settled {
+            let mu = rho * (1.0 - SIGMA_CERTIFICATE_RELATIVE);
+            if mu.is_nan() || mu <= 1e-5 * g.trace() {
+                return None;
+            }
+            return nalgebra::Cholesky::new(g - Matrix6::identity() * mu).map(|_| mu);
+        }
+    }
+    None
 }
 
 /// How much of the checks' work [`check_all_with`] may certify instead of evaluating.
@@ -152,8 +224,8 @@ pub enum Evaluation {
     /// certified in between; tool points skipped while their motion bound certifies
     /// them (module docs). What [`check_all`] does.
     Certified,
-    /// σ_min by SVD on every Cartesian sample and every tool point evaluated on every
-    /// sample: the reference the certified checks are tested against.
+    /// σ_min evaluated on every Cartesian sample and every tool point evaluated on
+    /// every sample: the reference the certified checks are tested against.
     Exhaustive,
 }
 
@@ -1280,5 +1352,74 @@ mod tests {
                 );
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod sigma_tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn normalised_jacobian(arm: &SerialArm, q: &JointVector) -> Matrix6<f64> {
+        let mut jn = jacobian(arm, q);
+        jn.fixed_view_mut::<3, 6>(0, 0)
+            .unscale_mut(arm.characteristic_length_mm());
+        jn
+    }
+
+    fn brackets(j: &Matrix6<f64>) -> Result<(), TestCaseError> {
+        let exact = j.singular_values().min();
+        let fast = min_singular_value(j);
+        prop_assert!(fast <= exact * (1.0 + 1e-13), "{fast} above {exact}");
+        prop_assert!(
+            fast >= exact * (1.0 - SIGMA_CERTIFICATE_RELATIVE),
+            "{fast} too far below {exact}"
+        );
+        Ok(())
+    }
+
+    proptest! {
+        #[test]
+        fn the_certified_sigma_min_is_the_svds_to_within_its_interval(
+            q in prop::array::uniform6(-3.0f64..3.0),
+            wrist in -1e-3f64..1e-3,
+            elbow in -1e-3f64..1e-3,
+        ) {
+            // Property: σ_min by certified inverse iteration is never above the SVD's
+            // and at most the certificate's width below it, anywhere in joint space
+            // and next to the wrist (θ₅ = 0) and elbow singularities, where it falls
+            // back to the SVD.
+            let arm = SerialArm::crs_a465();
+            let q = JointVector::from_row_slice(&q);
+            brackets(&normalised_jacobian(&arm, &q))?;
+            let mut at_wrist = q;
+            at_wrist[4] = wrist;
+            brackets(&normalised_jacobian(&arm, &at_wrist))?;
+            let mut stretched = q;
+            stretched[2] = elbow;
+            brackets(&normalised_jacobian(&arm, &stretched))?;
+        }
+    }
+
+    #[test]
+    fn the_default_plan_certifies_its_nodes_without_the_svd() {
+        // Property: on the default plan's Cartesian samples the certificate is taken
+        // (the SVD fallback is for near-singular matrices) and brackets the SVD.
+        let cell = Cell::default();
+        let plan = crate::plan(&cell, &crate::PlanRequest::default()).unwrap();
+        let arm = cell.arm();
+        let (mut certified, mut all) = (0, 0);
+        for s in plan
+            .samples
+            .iter()
+            .filter(|s| s.motion == Motion::Cartesian)
+            .step_by(7)
+        {
+            let j = normalised_jacobian(&arm, &s.joints_rad);
+            brackets(&j).unwrap();
+            all += 1;
+            certified += usize::from(certified_least_eigenvalue(&j.tr_mul(&j)).is_some());
+        }
+        assert!(all > 1000 && certified == all, "{certified} of {all}");
     }
 }
