@@ -9,13 +9,11 @@
 //! coordinate descent tries every candidate of one parameter with the others held
 //! (every pair of candidates for the two of [`PAIRED`], which act together),
 //! keeps the best, and moves to the next parameter, for [`SWEEPS`] sweeps or until a
-//! sweep changes nothing. A run that does not reach the end of the thesis's window
+//! sweep changes nothing. One descent starts from each candidate of [`STARTS`] (the
+//! others at their presets) and the lowest loss wins. A run that does not reach the end of the thesis's window
 //! (unstable, refused) makes the candidate lose. The result — values, their
 //! ranges and reasons, and the agreement on the fit and held-out sets — is written
 //! as `data/cell_calibration.toml`, which every built-in scenario reads.
-//!
-//! What the fit set cannot identify is not fitted but assumed ([`ASSUMED`]): set
-//! before the fit and written to the same file, with its reason.
 
 use std::fmt::Write as _;
 
@@ -27,6 +25,12 @@ use crate::scenario::Scenario;
 /// pair of their candidates: the back-EMF damping sets how high a torque gain the
 /// joint PD stays stable at, so neither improves the loss alone.
 pub const PAIRED: (usize, usize) = (0, 1);
+
+/// Index into [`PARAMETERS`] of the parameter each of whose candidates starts a
+/// descent of its own: the JR3 filter decides which servo parameters keep the
+/// force loops stable, so a descent from one filter stays in that filter's basin
+/// (from the preset 125 Hz it ended at a loss of 0.558; from 31.25 Hz at 0.413).
+pub const STARTS: usize = 5;
 
 /// Coordinate-descent sweeps at most.
 pub const SWEEPS: usize = 2;
@@ -76,31 +80,18 @@ pub static PARAMETERS: &[Parameter] = &[
         why: "the common 3/32-3/16 inch finishing orbits; 5 mm is not tried: its orbit force needs a finer physics step than the runs' (at 0.5 ms, halving the step moved the force RMSE by 3 %, over the 2 % the step must meet)",
     },
     Parameter {
+        key: "cell.sensor_filter_hz",
+        candidates: &[125.0, 31.25, 7.8125],
+        plausible: (1.953, 500.0),
+        why: "the JR3 DSP's fixed filter choices (500, 125, 31.25, 7.8 and 1.95 Hz); the thesis reads the sensor's analog outputs through a USB-6210 and does not say which it used",
+    },
+    Parameter {
         key: "cell.bowl_deviation_scale",
         candidates: &[0.5, 1.0, 1.5],
         plausible: (0.5, 1.5),
         why: "around the thesis's stated tolerances (D ± 8, H ± 5, d_f ± 3 mm)",
     },
 ];
-
-/// A parameter the thesis does not give that the fit cannot identify, set by
-/// assumption instead: applied before the fit and written to the file beside the
-/// fitted ones, marked as assumed.
-pub struct Assumption {
-    /// Scenario key (`cell.…`).
-    pub key: &'static str,
-    /// The value assumed.
-    pub value: f64,
-    /// Why this value, and why it is not fitted.
-    pub why: &'static str,
-}
-
-/// The assumed parameters.
-pub static ASSUMED: &[Assumption] = &[Assumption {
-    key: "cell.sensor_filter_hz",
-    value: 31.25,
-    why: "the JR3 DSP's filter (its fixed choices are 500, 125, 31.25, 7.8 and 1.95 Hz; the thesis reads the sensor's analog outputs through a USB-6210 and does not say which). The fit set cannot tell them apart: the FO law's τ = 2.45 s hides the filter in Tables 5.1, 5.4 and 5.6, which have no PI row. 31.25 Hz is the one at which the thesis's PI/PD rows, which ran on the real cell, do not go unstable in free air by feeding the tool's sensed inertia back into p_o (at 125 Hz they do within 60 ms of leaving ready)",
-}];
 
 /// The fit's outcome.
 #[derive(Clone, Debug)]
@@ -160,14 +151,11 @@ fn with(base: &Scenario, values: &[(&'static str, f64)]) -> Result<Scenario, Lab
 /// Runs the procedure (module docs) from the preset values; `progress` gets a line
 /// per evaluation.
 pub fn calibrate(jobs: usize, progress: &(dyn Fn(&str) + Sync)) -> Result<Calibration, LabError> {
-    let base = with(
-        &Scenario::uncalibrated(),
-        &ASSUMED.iter().map(|a| (a.key, a.value)).collect::<Vec<_>>(),
-    )?;
+    let base = Scenario::uncalibrated();
     let fit_tables: Vec<String> = FIT_TABLES.iter().map(|t| t.to_string()).collect();
     // Each parameter starts at the candidate nearest its preset: the fit only ever
     // holds values it tried and the file says it tried.
-    let mut values: Vec<(&'static str, f64)> = PARAMETERS
+    let preset: Vec<(&'static str, f64)> = PARAMETERS
         .iter()
         .map(|p| {
             let preset = match base.get(p.key) {
@@ -184,8 +172,44 @@ pub fn calibrate(jobs: usize, progress: &(dyn Fn(&str) + Sync)) -> Result<Calibr
         let r = reproduce(&s, &fit_tables, jobs, None, &|_, _| {})?;
         Ok(loss(&r))
     };
-    let mut best = evaluate(&values)?;
-    progress(&format!("start: loss {best:.4}"));
+    let mut best: Option<(Vec<(&'static str, f64)>, f64)> = None;
+    for &start in PARAMETERS[STARTS].candidates {
+        let mut values = preset.clone();
+        values[STARTS].1 = start;
+        let loss = descend(&mut values, &mut evaluate, &|line| {
+            progress(&format!(
+                "start {} = {start}: {line}",
+                PARAMETERS[STARTS].key
+            ))
+        })?;
+        if best.as_ref().is_none_or(|(_, b)| loss < *b) {
+            best = Some((values, loss));
+        }
+    }
+    let (values, best) = best.unwrap_or((preset, f64::INFINITY));
+    let s = with(&base, &values)?;
+    let all = reproduce(&s, &[], jobs, None, &|_, _| {})?;
+    let (fit, held): (Vec<&RowResult>, Vec<&RowResult>) = all
+        .iter()
+        .partition(|r| FIT_TABLES.contains(&r.row.table.as_str()));
+    Ok(Calibration {
+        values,
+        loss: best,
+        fit: agreement(fit),
+        held_out: agreement(held),
+        evaluations,
+    })
+}
+
+/// Coordinate descent (module docs) from `values`, left at the best candidates
+/// found; returns their loss.
+fn descend(
+    values: &mut Vec<(&'static str, f64)>,
+    evaluate: &mut dyn FnMut(&[(&'static str, f64)]) -> Result<f64, LabError>,
+    progress: &dyn Fn(&str),
+) -> Result<f64, LabError> {
+    let mut best = evaluate(values)?;
+    progress(&format!("loss {best:.4}"));
     for sweep in 0..SWEEPS {
         let mut changed = false;
         for (i, p) in PARAMETERS.iter().enumerate() {
@@ -209,13 +233,13 @@ pub fn calibrate(jobs: usize, progress: &(dyn Fn(&str) + Sync)) -> Result<Calibr
                 }
             }
             for trial in trials {
-                if trial == values {
+                if trial == *values {
                     continue;
                 }
                 let l = evaluate(&trial)?;
                 let what: Vec<String> = trial
                     .iter()
-                    .zip(&values)
+                    .zip(values.iter())
                     .filter(|(t, v)| t.1 != v.1)
                     .map(|(t, _)| format!("{} = {}", t.0, t.1))
                     .collect();
@@ -226,7 +250,7 @@ pub fn calibrate(jobs: usize, progress: &(dyn Fn(&str) + Sync)) -> Result<Calibr
                 ));
                 if l < best {
                     best = l;
-                    values = trial;
+                    *values = trial;
                     changed = true;
                 }
             }
@@ -235,18 +259,7 @@ pub fn calibrate(jobs: usize, progress: &(dyn Fn(&str) + Sync)) -> Result<Calibr
             break;
         }
     }
-    let s = with(&base, &values)?;
-    let all = reproduce(&s, &[], jobs, None, &|_, _| {})?;
-    let (fit, held): (Vec<&RowResult>, Vec<&RowResult>) = all
-        .iter()
-        .partition(|r| FIT_TABLES.contains(&r.row.table.as_str()));
-    Ok(Calibration {
-        values,
-        loss: best,
-        fit: agreement(fit),
-        held_out: agreement(held),
-        evaluations,
-    })
+    Ok(best)
 }
 
 fn agreement_comment(out: &mut String, name: &str, a: &Agreement) {
@@ -259,8 +272,9 @@ pub fn calibration_toml(c: &Calibration) -> String {
     out.push_str(
         "# The simulated cell's parameters the thesis does not give (issue 7), overlaid on\n\
          # every built-in scenario. Written by `bowlsand calibrate`: coordinate descent over\n\
-         # the candidates below on the mean squared log ratio simulated/thesis of the RMSE\n\
-         # cells of Tables 5.1, 5.4 and 5.6; every other table is held out.\n#\n",
+         # the candidates below, from each JR3 filter candidate, on the mean squared log\n\
+         # ratio simulated/thesis of the RMSE cells of Tables 5.1, 5.4 and 5.6; every\n\
+         # other table is held out.\n#\n",
     );
     let _ = writeln!(
         out,
@@ -270,14 +284,6 @@ pub fn calibration_toml(c: &Calibration) -> String {
     agreement_comment(&mut out, "fit set", &c.fit);
     agreement_comment(&mut out, "held-out set", &c.held_out);
     out.push_str("\n[cell]\n");
-    for a in ASSUMED {
-        let name = a.key.trim_start_matches("cell.");
-        let _ = writeln!(
-            out,
-            "# assumed, not fitted: {}\n{name} = {:?}",
-            a.why, a.value
-        );
-    }
     for (p, (key, v)) in PARAMETERS.iter().zip(&c.values) {
         let name = key.trim_start_matches("cell.");
         let _ = writeln!(
@@ -307,12 +313,6 @@ mod tests {
                 let mut s = Scenario::default();
                 s.apply_overrides(&[format!("{}={c:?}", p.key)]).unwrap();
             }
-        }
-        for a in ASSUMED {
-            assert!(PARAMETERS.iter().all(|p| p.key != a.key), "{}", a.key);
-            let mut s = Scenario::default();
-            s.apply_overrides(&[format!("{}={:?}", a.key, a.value)])
-                .unwrap();
         }
     }
 
@@ -374,7 +374,7 @@ mod tests {
             PARAMETERS[0].candidates[0]
         );
         assert_eq!(s.cell.torque_per_volt_scale, PARAMETERS[1].candidates[0]);
-        assert_eq!(s.cell.bowl_deviation_scale, PARAMETERS[5].candidates[0]);
-        assert_eq!(s.cell.sensor_filter_hz, ASSUMED[0].value);
+        assert_eq!(s.cell.bowl_deviation_scale, PARAMETERS[6].candidates[0]);
+        assert_eq!(s.cell.sensor_filter_hz, PARAMETERS[STARTS].candidates[0]);
     }
 }

@@ -195,10 +195,6 @@ pub fn agreement_lines(results: &[RowResult]) -> Vec<String> {
 pub fn markdown(results: &[RowResult], findings: &[Finding], figure: Option<&str>) -> String {
     let mut out = String::from("# The thesis's experiments on the simulated cell\n\n");
     out.push_str("Each RMSE cell is `thesis | simulated`; `*` marks a factor of 2 or more.\n");
-    out.push_str("\nAssumed for every row, not fitted (`data/cell_calibration.toml`):\n\n");
-    for a in crate::calibrate::ASSUMED {
-        let _ = writeln!(out, "- `{}` = {}: {}", a.key, a.value, a.why);
-    }
     for table in tables_in_order(results) {
         let _ = writeln!(out, "\n## Table {table}\n");
         let _ = writeln!(
