@@ -201,11 +201,14 @@ pub fn calibrate(jobs: usize, progress: &(dyn Fn(&str) + Sync)) -> Result<Calibr
     })
 }
 
+/// A fitted parameter's key and value.
+type Assignment = (&'static str, f64);
+
 /// Coordinate descent (module docs) from `values`, left at the best candidates
 /// found; returns their loss.
 fn descend(
-    values: &mut Vec<(&'static str, f64)>,
-    evaluate: &mut dyn FnMut(&[(&'static str, f64)]) -> Result<f64, LabError>,
+    values: &mut Vec<Assignment>,
+    evaluate: &mut dyn FnMut(&[Assignment]) -> Result<f64, LabError>,
     progress: &dyn Fn(&str),
 ) -> Result<f64, LabError> {
     let mut best = evaluate(values)?;
