@@ -4,6 +4,7 @@
 //! coordinates follow DESIGN §3: `R = Rz(yaw) · Ry(pitch) · Rx(roll)` (intrinsic
 //! z-y'-x'', the aerospace convention), angles in radians.
 
+use crate::math::atan2;
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 /// A rigid transform: rotation plus translation in millimetres.
@@ -83,22 +84,30 @@ impl WorldCoordinates {
 
 /// Z-Y-X Euler angles `(yaw, pitch, roll)` of a rotation matrix, with the
 /// gimbal-lock rule of [`WorldCoordinates::from_pose`].
+///
+/// The angles come from [`crate::math::atan2`] (a few ulp of libm's, at a third of
+/// its cost: the planner converts every joint-space sample) and `cos pitch` from a
+/// plain root, which cannot overflow on a rotation's entries (|rᵢⱼ| ≤ 1).
 pub fn yaw_pitch_roll(r: &Matrix3<f64>) -> (f64, f64, f64) {
-    let cos_pitch = r[(0, 0)].hypot(r[(1, 0)]);
-    let pitch = (-r[(2, 0)]).atan2(cos_pitch);
+    let cos_pitch = (r[(0, 0)] * r[(0, 0)] + r[(1, 0)] * r[(1, 0)]).sqrt();
+    let pitch = atan2(-r[(2, 0)], cos_pitch);
     if cos_pitch > GIMBAL_LOCK_COS_PITCH {
-        let yaw = r[(1, 0)].atan2(r[(0, 0)]);
-        let roll = r[(2, 1)].atan2(r[(2, 2)]);
+        let yaw = atan2(r[(1, 0)], r[(0, 0)]);
+        let roll = atan2(r[(2, 1)], r[(2, 2)]);
         (yaw, pitch, roll)
     } else if r[(2, 0)] < 0.0 {
         // pitch = +π/2: R = Ry(π/2)·Rx(roll) has r12 = sin(roll), r22 = cos(roll).
-        (0.0, std::f64::consts::FRAC_PI_2, r[(0, 1)].atan2(r[(1, 1)]))
+        (
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            atan2(r[(0, 1)], r[(1, 1)]),
+        )
     } else {
         // pitch = −π/2: R = Ry(−π/2)·Rx(roll) has r12 = −sin(roll), r22 = cos(roll).
         (
             0.0,
             -std::f64::consts::FRAC_PI_2,
-            (-r[(0, 1)]).atan2(r[(1, 1)]),
+            atan2(-r[(0, 1)], r[(1, 1)]),
         )
     }
 }

@@ -710,7 +710,9 @@ pub fn edge_behind_face(
     slab_mm: f64,
 ) -> Option<(f64, f64)> {
     let (big_r, h) = (profile.rim_radius(), profile.depth());
-    let rc = c.x.hypot(c.y);
+    // Plain roots and arm's atan2 (a few ulp of libm's): millimetre-sized inputs
+    // cannot overflow, and the planner calls this on every sample near the rim.
+    let rc = (c.x * c.x + c.y * c.y).sqrt();
     let dz = h - c.z;
     // An edge point under the pad's slab is within √(ρ² + slab²) of C.
     let near2 = (rc - big_r) * (rc - big_r) + dz * dz;
@@ -719,14 +721,14 @@ pub fn edge_behind_face(
     }
     let (a, b) = (big_r * u.x, big_r * u.y);
     let e = dz * u.z - c.x * u.x - c.y * u.y;
-    let amp = a.hypot(b);
+    let amp = (a * a + b * b).sqrt();
     // δ over the circle lies in [e − amp, e + amp]; the arc of interest has
     // −slab ≤ δ < 0, i.e. cos(ψ − ψ*) between (e + slab)/amp and e/amp.
     let least = e - amp;
     if least.is_nan() || least >= 0.0 || amp <= 0.0 {
         return None;
     }
-    let psi_star = (-b).atan2(-a);
+    let psi_star = arm::math::atan2(-b, -a);
     let from = if e - amp >= -slab_mm {
         0.0
     } else {
@@ -736,7 +738,7 @@ pub fn edge_behind_face(
     // The window of ψ with |K(ψ) − C|² = R² + r_C² + dz² − 2R·r_C·cos(ψ − ψ_C) within
     // the slab's reach: each side's arc is marched only where it overlaps it.
     let reach2 = rho * rho + slab_mm * slab_mm;
-    let psi_c = c.y.atan2(c.x);
+    let psi_c = arm::math::atan2(c.y, c.x);
     let cos_half = (big_r * big_r + rc * rc + dz * dz - reach2) / (2.0 * big_r * rc);
     let half = if 2.0 * big_r * rc > 1e-12 && cos_half > -1.0 {
         cos_half.min(1.0).acos()
@@ -996,15 +998,11 @@ fn check_clearance(
             let [yaw, pitch, roll] = s.yaw_pitch_roll;
             // Only the pressing direction is needed; the full rotation is computed below
             // only where the rim's edge is near (the reject inside needs just the centre).
-            // A superset of `edge_behind_face`'s own reject (the same test with its
-            // libm `hypot`): the plain root is within 3 ulp of it, which moves `dr²` by
-            // less than 1.4e-15·(r² + R²), inside the slack.
+            // `edge_behind_face`'s own reject, computed the same way.
             let near_edge = {
-                let r2 = tcp.x * tcp.x + tcp.y * tcp.y;
                 let big_r = nominal.rim_radius();
-                let (dr, dz) = (r2.sqrt() - big_r, h - tcp.z);
-                let slack = 1e-12 * (r2 + big_r * big_r) + 1e-12;
-                dr * dr + dz * dz <= rho * rho + edge_slab * edge_slab + slack
+                let (dr, dz) = ((tcp.x * tcp.x + tcp.y * tcp.y).sqrt() - big_r, h - tcp.z);
+                dr * dr + dz * dz <= rho * rho + edge_slab * edge_slab
             };
             if near_edge {
                 let m = match frame {
