@@ -10,10 +10,11 @@
 //! (every pair of candidates for the two of [`PAIRED`], which act together),
 //! keeps the best, and moves to the next parameter, for [`SWEEPS`] sweeps or until a
 //! sweep changes nothing. One descent starts from each candidate of [`STARTS`] (the
-//! others at their presets) and the lowest loss wins. A run that does not reach the end of the thesis's window
-//! (unstable, refused) makes the candidate lose. The result — values, their
-//! ranges and reasons, and the agreement on the fit and held-out sets — is written
-//! as `data/cell_calibration.toml`, which every built-in scenario reads.
+//! others at their presets) and the lowest loss wins. A run that does not reach the
+//! end of the thesis's window (unstable, refused) makes the candidate lose. The
+//! result — values, their ranges and reasons, and the agreement on the fit and
+//! held-out sets — is written as `data/cell_calibration.toml`, which every built-in
+//! scenario reads.
 
 use std::fmt::Write as _;
 
@@ -29,7 +30,7 @@ pub const PAIRED: (usize, usize) = (0, 1);
 /// Index into [`PARAMETERS`] of the parameter each of whose candidates starts a
 /// descent of its own: the JR3 filter decides which servo parameters keep the
 /// force loops stable, so a descent from one filter stays in that filter's basin
-/// (from the preset 125 Hz it ended at a loss of 0.558; from 31.25 Hz at 0.413).
+/// (from the preset 125 Hz it ends at a loss of 0.558; from 31.25 Hz at 0.414).
 pub const STARTS: usize = 5;
 
 /// Coordinate-descent sweeps at most.
@@ -141,7 +142,7 @@ fn nearest(candidates: &[f64], x: f64) -> f64 {
         .unwrap_or(x)
 }
 
-fn with(base: &Scenario, values: &[(&'static str, f64)]) -> Result<Scenario, LabError> {
+fn with(base: &Scenario, values: &[Assignment]) -> Result<Scenario, LabError> {
     let mut s = base.clone();
     let sets: Vec<String> = values.iter().map(|(k, v)| format!("{k}={v:?}")).collect();
     s.apply_overrides(&sets)?;
@@ -155,7 +156,7 @@ pub fn calibrate(jobs: usize, progress: &(dyn Fn(&str) + Sync)) -> Result<Calibr
     let fit_tables: Vec<String> = FIT_TABLES.iter().map(|t| t.to_string()).collect();
     // Each parameter starts at the candidate nearest its preset: the fit only ever
     // holds values it tried and the file says it tried.
-    let preset: Vec<(&'static str, f64)> = PARAMETERS
+    let preset: Vec<Assignment> = PARAMETERS
         .iter()
         .map(|p| {
             let preset = match base.get(p.key) {
@@ -166,27 +167,13 @@ pub fn calibrate(jobs: usize, progress: &(dyn Fn(&str) + Sync)) -> Result<Calibr
         })
         .collect();
     let mut evaluations = 0usize;
-    let mut evaluate = |values: &[(&'static str, f64)]| -> Result<f64, LabError> {
+    let mut evaluate = |values: &[Assignment]| -> Result<f64, LabError> {
         evaluations += 1;
         let s = with(&base, values)?;
         let r = reproduce(&s, &fit_tables, jobs, None, &|_, _| {})?;
         Ok(loss(&r))
     };
-    let mut best: Option<(Vec<(&'static str, f64)>, f64)> = None;
-    for &start in PARAMETERS[STARTS].candidates {
-        let mut values = preset.clone();
-        values[STARTS].1 = start;
-        let loss = descend(&mut values, &mut evaluate, &|line| {
-            progress(&format!(
-                "start {} = {start}: {line}",
-                PARAMETERS[STARTS].key
-            ))
-        })?;
-        if best.as_ref().is_none_or(|(_, b)| loss < *b) {
-            best = Some((values, loss));
-        }
-    }
-    let (values, best) = best.unwrap_or((preset, f64::INFINITY));
+    let (values, best) = fit(&preset, &mut evaluate, progress)?;
     let s = with(&base, &values)?;
     let all = reproduce(&s, &[], jobs, None, &|_, _| {})?;
     let (fit, held): (Vec<&RowResult>, Vec<&RowResult>) = all
@@ -204,6 +191,31 @@ pub fn calibrate(jobs: usize, progress: &(dyn Fn(&str) + Sync)) -> Result<Calibr
 /// A fitted parameter's key and value.
 type Assignment = (&'static str, f64);
 
+/// The search of the procedure (module docs) over any loss: a descent from `preset`
+/// with [`STARTS`] set to each of its candidates in turn; the values of the lowest
+/// loss (the earliest start on a tie) and that loss.
+fn fit(
+    preset: &[Assignment],
+    evaluate: &mut dyn FnMut(&[Assignment]) -> Result<f64, LabError>,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<(Vec<Assignment>, f64), LabError> {
+    let mut best: Option<(Vec<Assignment>, f64)> = None;
+    for &start in PARAMETERS[STARTS].candidates {
+        let mut values = preset.to_vec();
+        values[STARTS].1 = start;
+        let loss = descend(&mut values, evaluate, &|line| {
+            progress(&format!(
+                "start {} = {start}: {line}",
+                PARAMETERS[STARTS].key
+            ))
+        })?;
+        if best.as_ref().is_none_or(|(_, b)| loss < *b) {
+            best = Some((values, loss));
+        }
+    }
+    Ok(best.unwrap_or((preset.to_vec(), f64::INFINITY)))
+}
+
 /// Coordinate descent (module docs) from `values`, left at the best candidates
 /// found; returns their loss.
 fn descend(
@@ -220,7 +232,7 @@ fn descend(
                 continue; // searched with PAIRED.0
             }
             // One coordinate is one parameter, or the pair's whole grid.
-            let mut trials: Vec<Vec<(&'static str, f64)>> = Vec::new();
+            let mut trials: Vec<Vec<Assignment>> = Vec::new();
             for &c in p.candidates {
                 if i == PAIRED.0 {
                     for &d in PARAMETERS[PAIRED.1].candidates {
@@ -355,6 +367,38 @@ mod tests {
         let mut missing = mk(1.0);
         missing.simulated[0] = None;
         assert_eq!(loss(&[missing]), f64::INFINITY);
+    }
+
+    #[test]
+    fn the_search_leaves_a_basin_that_one_descent_cannot() {
+        // Property: with a loss whose lowest value needs another JR3 filter *and*
+        // another torque gain than the presets — each change alone costs more — one
+        // descent from the preset filter stays put, and the search from every filter
+        // candidate finds the lower basin; it only ever holds tried candidates.
+        let preset: Vec<Assignment> = PARAMETERS
+            .iter()
+            .map(|p| (p.key, p.candidates[0]))
+            .collect();
+        let (filter, gain) = (
+            PARAMETERS[STARTS].candidates[1],
+            PARAMETERS[1].candidates[3],
+        );
+        let synthetic = |v: &[Assignment]| -> Result<f64, LabError> {
+            Ok(match (v[STARTS].1 == filter, v[1].1 == gain) {
+                (true, true) => 0.1,
+                (false, false) => 0.5,
+                _ => 0.9,
+            })
+        };
+        let mut one = preset.clone();
+        let stuck = descend(&mut one, &mut |v: &[Assignment]| synthetic(v), &|_| {}).unwrap();
+        assert_eq!((stuck, one.clone()), (0.5, preset.clone()));
+        let (values, loss) = fit(&preset, &mut |v: &[Assignment]| synthetic(v), &|_| {}).unwrap();
+        assert_eq!(loss, 0.1);
+        assert_eq!((values[STARTS].1, values[1].1), (filter, gain));
+        for (p, (_, v)) in PARAMETERS.iter().zip(&values) {
+            assert!(p.candidates.contains(v));
+        }
     }
 
     #[test]

@@ -155,7 +155,8 @@ pub const SIGMA_CERTIFICATE_RELATIVE: f64 = 1e-9;
 
 /// σ_min of a 6×6 matrix `j`, never above the exact value and at most
 /// `SIGMA_CERTIFICATE_RELATIVE / 2` (relative) below it, at a third of an SVD's
-/// cost (4 700 instructions against 13 700, the Jacobian included, on the default plan).
+/// cost (on the default plan 4 700 instructions a node against 13 700, the Jacobian
+/// included).
 ///
 /// The least eigenvalue λ of `G = JᵀJ` is found by inverse iteration, whose Rayleigh
 /// quotients ρ fall to λ from above (any unit vector's ρ is ≥ λ): three steps with
