@@ -370,6 +370,15 @@ mod tests {
     }
 
     #[test]
+    fn the_indices_name_the_parameters_their_docs_say() {
+        // Property: PAIRED and STARTS, indices into PARAMETERS, still point at the
+        // motor pair and the JR3 filter after any edit of the list.
+        assert_eq!(PARAMETERS[PAIRED.0].key, "cell.motor_back_emf_v_s_per_rad");
+        assert_eq!(PARAMETERS[PAIRED.1].key, "cell.torque_per_volt_scale");
+        assert_eq!(PARAMETERS[STARTS].key, "cell.sensor_filter_hz");
+    }
+
+    #[test]
     fn the_search_leaves_a_basin_that_one_descent_cannot() {
         // Property: with a loss whose lowest value needs another JR3 filter *and*
         // another torque gain than the presets — each change alone costs more — one
