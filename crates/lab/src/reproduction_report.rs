@@ -40,17 +40,25 @@ pub fn params(r: &RowResult) -> String {
     p.join(" ")
 }
 
+/// Whether simulated `s` is more than a factor of 2 from thesis `t`.
+fn beyond_2x(t: Option<f64>, s: Option<f64>) -> bool {
+    matches!((t, s), (Some(t), Some(s)) if t > 0.0 && !(0.5..=2.0).contains(&(s / t)))
+}
+
 fn cell(t: Option<f64>, s: Option<f64>) -> (String, bool) {
     let f = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.1}"));
-    let off = matches!((t, s), (Some(t), Some(s)) if t > 0.0 && !(0.5..=2.0).contains(&(s / t)));
+    let off = beyond_2x(t, s);
     (
         format!("{} | {}{}", f(t), f(s), if off { "*" } else { "" }),
         off,
     )
 }
 
-/// Why a row's cell may disagree: the run's stop, a simulated loop gone unstable, the
-/// thesis's own numbers for the same parameters elsewhere, or the row's note.
+/// Why a row's cell may disagree: the run's stop, a simulated loop gone unstable, a
+/// position error that the arm's free-air tracking already misses (the no-bowl row
+/// off by more than 2 the same way), the thesis's own numbers for the same
+/// parameters elsewhere (when one of them is within a factor of 2 of the simulated
+/// value, so the thesis's spread covers the miss), or the row's note.
 fn reason(r: &RowResult, all: &[RowResult], metric: usize) -> String {
     if let Some(stop) = &r.stop {
         return format!("the simulated pass ended in the safe stop ({stop})");
@@ -71,7 +79,28 @@ fn reason(r: &RowResult, all: &[RowResult], metric: usize) -> String {
             o.first_s
         );
     }
-    let twins: Vec<String> = all
+    // A position error the free-air pass already misses the same way: the joint
+    // servo's gravity droop and lag, not the contact.
+    let free_air = all
+        .iter()
+        .find(|o| o.row.tool == "none" && o.row.rmse[metric].is_some())
+        .filter(|o| o.row.label() != r.row.label());
+    if let (Some(o), Some(t), Some(sim)) = (free_air, r.row.rmse[metric], r.simulated[metric])
+        && metric < 2
+        && beyond_2x(o.row.rmse[metric], o.simulated[metric])
+        && (sim > t) == (o.simulated[metric] > o.row.rmse[metric])
+    {
+        let (ot, os) = (
+            o.row.rmse[metric].unwrap_or(0.0),
+            o.simulated[metric].unwrap_or(0.0),
+        );
+        return format!(
+            "the simulated arm misses this axis without any contact too ({}: {os:.1} mm against the thesis's {ot}): the joint servo's gravity droop and lag, not the contact",
+            o.row.label()
+        );
+    }
+    // The same parameters elsewhere in the thesis, where it printed another number.
+    let twins: Vec<&RowResult> = all
         .iter()
         .filter(|o| {
             o.row.label() != r.row.label()
@@ -81,19 +110,25 @@ fn reason(r: &RowResult, all: &[RowResult], metric: usize) -> String {
                 && o.scenario.angle_deg == r.scenario.angle_deg
                 && o.row.rmse[metric] != r.row.rmse[metric]
         })
-        .map(|o| {
-            format!(
-                "{} prints {}",
-                o.row.label(),
-                o.row.rmse[metric].map_or("—".into(), |v| format!("{v}"))
-            )
-        })
         .collect();
-    if !twins.is_empty() {
+    // Only a spread that reaches the simulated value explains the miss.
+    if twins.iter().any(|o| {
+        o.row.rmse[metric].is_some() && !beyond_2x(o.row.rmse[metric], r.simulated[metric])
+    }) {
+        let printed: Vec<String> = twins
+            .iter()
+            .map(|o| {
+                format!(
+                    "{} prints {}",
+                    o.row.label(),
+                    o.row.rmse[metric].map_or("—".into(), |v| format!("{v}"))
+                )
+            })
+            .collect();
         return format!(
             "the thesis's own number is noisy: the same parameters give {} elsewhere ({})",
             r.row.rmse[metric].map_or("—".into(), |v| format!("{v}")),
-            twins.join(", ")
+            printed.join(", ")
         );
     }
     if !r.row.note.is_empty() {
@@ -284,5 +319,41 @@ mod tests {
         );
         let calm = result(None);
         assert!(!reason(&calm, &[], 0).contains("unstable"));
+    }
+
+    #[test]
+    fn a_position_miss_the_free_air_row_shares_is_laid_on_the_servo() {
+        // Property: a position cell off by more than 2× is explained by the free-air
+        // (no-bowl) row only when that row misses the same axis the same way, and
+        // the thesis's spread only when another printing of the same parameters is
+        // within 2× of the simulated value.
+        let rows = crate::reproduce::thesis_rows();
+        let with = |row: &crate::reproduce::ThesisRow, k: f64| RowResult {
+            simulated: row.rmse.map(|v| v.map(|x| k * x)),
+            row: row.clone(),
+            scenario: row.scenario(&Scenario::default()),
+            stop: None,
+            failed: None,
+            shared_with: None,
+            overrange: None,
+        };
+        let no_bowl = rows.iter().find(|r| r.tool == "none").unwrap();
+        let best = rows.iter().find(|r| r.table == "5.6").unwrap();
+        let miss = with(best, 3.0);
+        let high_free_air = [with(no_bowl, 3.0), miss.clone()];
+        assert!(reason(&miss, &high_free_air, 1).contains("without any contact too"));
+        // Free air low while the cell is high: not the servo.
+        let low_free_air = [with(no_bowl, 0.3), miss.clone()];
+        assert!(!reason(&miss, &low_free_air, 1).contains("without any contact"));
+        // Table 5.1 Test 2 prints E_p^x 5.2 for Table 5.6's parameters (1.7): a
+        // simulated 5.1 is covered by that spread, a simulated 20 is not.
+        let test2 = rows
+            .iter()
+            .find(|r| r.table == "5.1" && r.row == "Test 2")
+            .unwrap();
+        let spread = [with(test2, 1.0), with(best, 3.0)];
+        assert!(reason(&spread[1], &spread, 0).contains("noisy"));
+        let far = [with(test2, 1.0), with(best, 12.0)];
+        assert!(!reason(&far[1], &far, 0).contains("noisy"));
     }
 }
