@@ -86,14 +86,11 @@ fn reason(r: &RowResult, all: &[RowResult], metric: usize) -> String {
         .find(|o| o.row.tool == "none" && o.row.rmse[metric].is_some())
         .filter(|o| o.row.label() != r.row.label());
     if let (Some(o), Some(t), Some(sim)) = (free_air, r.row.rmse[metric], r.simulated[metric])
+        && let (Some(ot), Some(os)) = (o.row.rmse[metric], o.simulated[metric])
         && metric < 2
-        && beyond_2x(o.row.rmse[metric], o.simulated[metric])
-        && (sim > t) == (o.simulated[metric] > o.row.rmse[metric])
+        && beyond_2x(Some(ot), Some(os))
+        && (sim > t) == (os > ot)
     {
-        let (ot, os) = (
-            o.row.rmse[metric].unwrap_or(0.0),
-            o.simulated[metric].unwrap_or(0.0),
-        );
         return format!(
             "the simulated arm misses this axis without any contact too ({}: {os:.1} mm against the thesis's {ot}): the joint servo's gravity droop and lag, not the contact",
             o.row.label()
