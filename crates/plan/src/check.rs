@@ -144,10 +144,16 @@ pub fn jacobian_lipschitz(arm: &SerialArm) -> [f64; JOINT_COUNT] {
 /// [`arm::singularity_measure`], without its determinant), by
 /// [`min_singular_value`].
 fn sigma(arm: &SerialArm, s: &Sample) -> f64 {
-    let mut jn = jacobian(arm, &s.joints_rad);
+    min_singular_value(&normalised_jacobian(arm, &s.joints_rad))
+}
+
+/// The world-frame Jacobian at `q` with its linear rows divided by the arm's
+/// characteristic length (dimensionless, as [`arm::singularity_measure`] takes it).
+fn normalised_jacobian(arm: &SerialArm, q: &JointVector) -> Matrix6<f64> {
+    let mut jn = jacobian(arm, q);
     jn.fixed_view_mut::<3, 6>(0, 0)
         .unscale_mut(arm.characteristic_length_mm());
-    min_singular_value(&jn)
+    jn
 }
 
 /// How far below the exact σ_min² [`min_singular_value`] may answer, relative.
@@ -1358,13 +1364,6 @@ mod tests {
 mod sigma_tests {
     use super::*;
     use proptest::prelude::*;
-
-    fn normalised_jacobian(arm: &SerialArm, q: &JointVector) -> Matrix6<f64> {
-        let mut jn = jacobian(arm, q);
-        jn.fixed_view_mut::<3, 6>(0, 0)
-            .unscale_mut(arm.characteristic_length_mm());
-        jn
-    }
 
     fn brackets(j: &Matrix6<f64>) -> Result<(), TestCaseError> {
         let exact = j.singular_values().min();

@@ -551,9 +551,10 @@ impl ContactPath {
     /// stretches removed, located by bisection to 1e-4 mm).
     fn touched_runs(&self, s0: f64, s1: f64) -> Result<Vec<(f64, f64)>, (f64, f64)> {
         let n = ((s1 - s0) / STOP_GRID_MM).ceil().max(2.0) as usize;
+        let is_touched = |t: &Touch| t.lift_mm.abs() < TOUCHED_LIFT_MM;
         let touched = |s: f64| {
             self.solve(PieceKind::Surface, s, None)
-                .map(|t| t.lift_mm.abs() < TOUCHED_LIFT_MM)
+                .map(|t| is_touched(&t))
         };
         let grid: Vec<f64> = (0..=n)
             .map(|i| s0 + (s1 - s0) * i as f64 / n as f64)
@@ -561,7 +562,7 @@ impl ContactPath {
         let flags: Vec<bool> = self
             .cold_solves(PieceKind::Surface, &grid)?
             .iter()
-            .map(|t| t.lift_mm.abs() < TOUCHED_LIFT_MM)
+            .map(is_touched)
             .collect();
         if !flags.iter().any(|f| *f) {
             return Ok(vec![(s0, s1)]);
