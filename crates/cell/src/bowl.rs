@@ -37,6 +37,83 @@ pub struct SurfaceSample {
 /// Number of points [`BowlSurface::query_or_clearance_lanes`] answers at once.
 pub const QUERY_LANES: usize = 4;
 
+/// A second-order model of a bowl's *smooth* surface part around one point, from which
+/// [`BowlSurface::query_or_clearance_on_patches`] answers queries at nearby points for a
+/// fraction of an exact query's cost; what the implementation adds on top of the smooth
+/// part (the true bowl's waviness) is still evaluated exactly at every query.
+///
+/// At `x = anchor + u`, `|u| ≤ reach`: `d(x) ≈ d₀ + g₀·u + ½uᵀHu`, `n(x) ≈ (n₀ + Ju)/|n₀ + Ju|`
+/// (bowl frame; mm, 1/mm). Built by [`BowlSurface::patch`] only where the profile is
+/// smooth within `reach` (never across the flat's edge or the rim's corner), so the
+/// model's error is the third-order term, `≈ |∇³d|·reach³/6`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfacePatch {
+    /// Where the model was built (bowl frame, mm).
+    pub anchor: Point3<f64>,
+    /// The largest offset from the anchor the model is used for, mm.
+    pub reach: f64,
+    /// The smooth part's signed distance at the anchor, mm.
+    pub distance: f64,
+    /// Its gradient there (a unit vector up to the distance's first-order error).
+    pub gradient: Vector3<f64>,
+    /// Its Hessian there (symmetric), 1/mm.
+    pub hessian: Matrix3<f64>,
+    /// The outward unit normal the implementation reports at the anchor.
+    pub normal: Vector3<f64>,
+    /// That normal's Jacobian `∂n/∂x` there, 1/mm (the Hessian where the normal is the
+    /// distance's gradient).
+    pub normal_jacobian: Matrix3<f64>,
+    /// The profile piece of the anchor's foot (the same within `reach`).
+    pub segment: ProfileSegment,
+    /// The anchor's profile foot radius, mm, as in [`SurfaceSample`].
+    pub profile_r: f64,
+    /// The anchor's profile foot height, mm.
+    pub profile_z: f64,
+    /// The anchor's profile foot radius over its surface point's distance from the
+    /// bowl's axis (1 on a surface of revolution; the true bowl's out-of-round makes it
+    /// `1/(1 + ε)`), to place the foot of a nearby surface point.
+    pub radial_scale: f64,
+}
+
+impl SurfacePatch {
+    /// A patch covering only its anchor at the origin (a placeholder for unused lanes).
+    pub const EMPTY: Self = Self {
+        anchor: Point3::new(0.0, 0.0, 0.0),
+        reach: 0.0,
+        distance: 0.0,
+        gradient: Vector3::new(0.0, 0.0, 1.0),
+        hessian: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        normal: Vector3::new(0.0, 0.0, 1.0),
+        normal_jacobian: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        segment: ProfileSegment::Flat,
+        profile_r: 0.0,
+        profile_z: 0.0,
+        radial_scale: 1.0,
+    };
+
+    /// True when `p` (bowl frame, mm) is within the patch's reach of its anchor.
+    #[inline]
+    pub fn covers(&self, p: &Point3<f64>) -> bool {
+        (p - self.anchor).norm_squared() <= self.reach * self.reach
+    }
+
+    /// The smooth part at `p` = anchor + `u`: distance (mm), unit normal, and the
+    /// profile foot `(r, z)` (mm) of its surface point `p − d·n`.
+    #[inline(always)]
+    pub fn smooth_at(&self, p: &Point3<f64>) -> (f64, Vector3<f64>, (f64, f64)) {
+        let u = p - self.anchor;
+        let d = self.distance + self.gradient.dot(&u) + 0.5 * u.dot(&(self.hessian * u));
+        let g = self.normal + self.normal_jacobian * u;
+        let n = g / g.norm();
+        let base = p - n * d;
+        let foot = (
+            (base.x * base.x + base.y * base.y).sqrt() * self.radial_scale,
+            base.z,
+        );
+        (d, n, foot)
+    }
+}
+
 /// A bowl's surface, queried in its own frame.
 pub trait BowlSurface {
     /// Signed distance, normal and closest point at `p` (bowl frame, mm). The fast query
@@ -77,6 +154,29 @@ pub trait BowlSurface {
         band: &[f64; QUERY_LANES],
     ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
         std::array::from_fn(|j| self.query_or_clearance(&p[j], band[j]))
+    }
+
+    /// A [`SurfacePatch`] of the surface's smooth part built at `p` (bowl frame, mm) for
+    /// offsets up to `reach` mm, or `None` where the profile is not smooth within
+    /// `reach` (or the implementation has none: the default). A contact model that
+    /// follows its points from step to step builds one per point and queries through it
+    /// while the point stays within reach.
+    fn patch(&self, _p: &Point3<f64>, _reach: f64) -> Option<SurfacePatch> {
+        None
+    }
+
+    /// [`Self::query_or_clearance_lanes`] answered from `patches[j]` for lane `j` (each
+    /// covering its point, [`SurfacePatch::covers`]): the smooth part from the patch,
+    /// the rest exactly. The default (for implementations without patches) is the exact
+    /// lane query.
+    #[inline]
+    fn query_or_clearance_on_patches(
+        &self,
+        _patches: &[SurfacePatch; QUERY_LANES],
+        p: &[Point3<f64>; QUERY_LANES],
+        band: &[f64; QUERY_LANES],
+    ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
+        self.query_or_clearance_lanes(p, band)
     }
 
     /// Hessian of the query's signed distance at the sample `s` (bowl frame, 1/mm), for

@@ -45,7 +45,7 @@
 use arm::Pose;
 use nalgebra::{Point3, Vector3};
 
-use crate::bowl::{BowlSurface, QUERY_LANES, SurfaceSample};
+use crate::bowl::{BowlSurface, QUERY_LANES, SurfacePatch, SurfaceSample};
 use crate::error::{CellError, in_range, non_negative, positive};
 use crate::profile::ProfileSegment;
 
@@ -297,7 +297,38 @@ pub struct SanderContact {
     clearance: Vec<Clearance>,
     /// The same for the pad centre's quick reject (the whole pad out of reach).
     centre_clearance: Clearance,
+    /// Per sample: its surface patch while tracking ([`SanderContact::evaluate_tracking`]).
+    patches: Vec<Tracked>,
     wrench: ContactWrench,
+}
+
+/// How far a pad sample may drift (with the arm, beyond its orbit) from the anchor of
+/// its surface patch before the patch is rebuilt, mm: at the thesis's ≈ 30 mm/s along
+/// the wall a patch serves ≈ 30 ms (≈ 80 steps of 0.4 ms), and the model's error over
+/// `orbit + drift` stays below 2.5 µm of distance (tested in `cell::true_bowl`).
+const PATCH_DRIFT_MM: f64 = 1.0;
+
+/// A pad sample's surface patch while tracking.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Tracked {
+    /// None yet (or the sample left the band).
+    Unknown,
+    /// The bowl declined one at this point (bowl frame, mm): a junction is near; asked
+    /// again only once the sample has moved [`PATCH_DRIFT_MM`] from it.
+    Declined(Point3<f64>),
+    /// Queries go through this patch while it covers the sample.
+    Patch(SurfacePatch),
+}
+
+/// Which of [`SanderContact`]'s evaluations runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Evaluation {
+    /// Every sample queried: [`SanderContact::evaluate`].
+    StandAlone,
+    /// Proven clearances kept: [`SanderContact::evaluate_coherent`].
+    Coherent,
+    /// Clearances and surface patches kept: [`SanderContact::evaluate_tracking`].
+    Tracking,
 }
 
 /// A proven clearance of one pad sample: at `anchor` (bowl frame, mm) the query's
@@ -364,6 +395,19 @@ impl LaneBatch {
             (self.point[j], self.band[j]) = (self.point[0], self.band[0]);
         }
         bowl.query_or_clearance_lanes(&self.point, &self.band)
+    }
+
+    /// [`Self::query`] through the lanes' patches (spare lanes repeat the first).
+    #[inline]
+    fn query_on_patches<S: BowlSurface + ?Sized>(
+        &mut self,
+        bowl: &S,
+        patches: &mut [SurfacePatch; QUERY_LANES],
+    ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
+        for j in self.used..QUERY_LANES {
+            (self.point[j], self.band[j], patches[j]) = (self.point[0], self.band[0], patches[0]);
+        }
+        bowl.query_or_clearance_on_patches(patches, &self.point, &self.band)
     }
 }
 
@@ -479,6 +523,7 @@ impl SanderContact {
         let (samples, sample_area) = pad_samples(&model.pad);
         let points = vec![PadPointState::IDLE; samples.len()];
         let clearance = vec![Clearance::UNKNOWN; samples.len()];
+        let patches = vec![Tracked::Unknown; samples.len()];
         Ok(Self {
             model,
             samples,
@@ -486,6 +531,7 @@ impl SanderContact {
             points,
             clearance,
             centre_clearance: Clearance::UNKNOWN,
+            patches,
             wrench: ContactWrench::NONE,
         })
     }
@@ -525,7 +571,8 @@ impl SanderContact {
     ) -> &ContactWrench {
         self.clearance.fill(Clearance::UNKNOWN);
         self.centre_clearance = Clearance::UNKNOWN;
-        self.evaluate_with(bowl, tool, false)
+        self.patches.fill(Tracked::Unknown);
+        self.evaluate_with(bowl, tool, Evaluation::StandAlone)
     }
 
     /// [`Self::evaluate`] for a sequence of tool states against the *same* bowl (a
@@ -539,15 +586,34 @@ impl SanderContact {
         bowl: &S,
         tool: &ToolState,
     ) -> &ContactWrench {
-        self.evaluate_with(bowl, tool, true)
+        self.evaluate_with(bowl, tool, Evaluation::Coherent)
+    }
+
+    /// [`Self::evaluate_coherent`] that also follows each pad sample's surface: a sample
+    /// in reach of the surface gets a [`SurfacePatch`] of the bowl's smooth part
+    /// ([`BowlSurface::patch`]) reaching the orbit's diameter plus 1 mm of drift, and is
+    /// queried through it ([`BowlSurface::query_or_clearance_on_patches`]) until it
+    /// drifts out of that reach with the arm. The orbit carries a sample around a circle
+    /// while the arm moves it ≈ 0.01 mm per step, so one patch serves tens of steps.
+    /// Not bit for bit [`Self::evaluate`]: the patch's third-order error (≤ 2.5 µm of
+    /// distance, ≈ 1 % of a typical 0.25 mm penetration at worst) and the summation
+    /// order of the two query kinds differ. Same rules for switching bowls as [`Self::evaluate_coherent`].
+    pub fn evaluate_tracking<S: BowlSurface + ?Sized>(
+        &mut self,
+        bowl: &S,
+        tool: &ToolState,
+    ) -> &ContactWrench {
+        self.evaluate_with(bowl, tool, Evaluation::Tracking)
     }
 
     fn evaluate_with<S: BowlSurface + ?Sized>(
         &mut self,
         bowl: &S,
         tool: &ToolState,
-        coherent: bool,
+        mode: Evaluation,
     ) -> &ContactWrench {
+        let coherent = mode != Evaluation::StandAlone;
+        let tracking = mode == Evaluation::Tracking;
         let pad = &self.model.pad;
         let orbit = &self.model.orbit;
         // Tool in the bowl frame.
@@ -612,12 +678,16 @@ impl SanderContact {
         let mut totals = Totals::ZERO;
         if !far {
             // The samples that may touch (no proven clearance) are queried QUERY_LANES
-            // at a time, and their mechanics follow each batch: every sample's contact
-            // is still added in sample order, and a lane's answer depends on its own
-            // point only, so coherent and stand-alone evaluations agree bit for bit
-            // although their batches differ. A last, short batch repeats its first
-            // point in the spare lanes and drops their answers.
+            // at a time, and their mechanics follow each batch: in the exact batch every
+            // sample's contact is still added in sample order, and a lane's answer
+            // depends on its own point only, so coherent and stand-alone evaluations
+            // agree bit for bit although their batches differ. A last, short batch
+            // repeats its first point in the spare lanes and drops their answers.
+            // Tracking sends the samples its patches cover through a second batch.
+            let patch_reach = orbit.orbit_diameter + PATCH_DRIFT_MM;
             let mut batch = LaneBatch::EMPTY;
+            let mut patched = LaneBatch::EMPTY;
+            let mut patch_of = [SurfacePatch::EMPTY; QUERY_LANES];
             let n = self.samples.len();
             for k in 0..n {
                 let cell = &self.samples[k];
@@ -627,44 +697,71 @@ impl SanderContact {
                 let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
                 let (p_x, band) = (frame.centre + point.arm, cell.reach + sag);
                 if !(coherent && self.clearance[k].holds(&p_x, band)) {
-                    batch.push(k, p_x, band);
-                }
-                if batch.used == QUERY_LANES || (k + 1 == n && batch.used > 0) {
-                    let answers = batch.query(bowl);
-                    for (j, answer) in answers.iter().enumerate().take(batch.used) {
-                        let k = batch.index[j];
-                        let s = match answer {
-                            Ok(s) => {
-                                if coherent {
-                                    self.clearance[k] = Clearance::UNKNOWN;
-                                }
-                                s
-                            }
-                            Err(bound) => {
-                                if coherent {
-                                    self.clearance[k] = Clearance {
-                                        anchor: batch.point[j],
-                                        bound: *bound,
-                                    };
-                                }
-                                continue;
-                            }
-                        };
-                        let cell = &self.samples[k];
-                        if let Some((c, surface)) = cell_contact(bowl, pad, &frame, cell, s, a) {
-                            totals.add(&c, a);
-                            self.points[k] = PadPointState {
-                                surface_point: surface.closest,
-                                pressure: c.pressure,
-                                slide_speed: c.slide_speed,
-                                preston: c.preston,
-                                segment: surface.segment,
-                                profile_r: surface.profile_r,
-                                profile_z: surface.profile_z,
-                            };
+                    match self.patches[k] {
+                        Tracked::Patch(pt) if tracking && pt.covers(&p_x) => {
+                            patch_of[patched.used] = pt;
+                            patched.push(k, p_x, band);
                         }
+                        _ => batch.push(k, p_x, band),
                     }
-                    batch.used = 0;
+                }
+                let last = k + 1 == n;
+                for (b, on_patches) in [(&mut batch, false), (&mut patched, true)] {
+                    if b.used == QUERY_LANES || (last && b.used > 0) {
+                        let answers = if on_patches {
+                            b.query_on_patches(bowl, &mut patch_of)
+                        } else {
+                            b.query(bowl)
+                        };
+                        for (j, answer) in answers.iter().enumerate().take(b.used) {
+                            let (k, at) = (b.index[j], b.point[j]);
+                            let s = match answer {
+                                Ok(s) => {
+                                    if coherent {
+                                        self.clearance[k] = Clearance::UNKNOWN;
+                                    }
+                                    if tracking && !on_patches {
+                                        self.patches[k] = match self.patches[k] {
+                                            Tracked::Declined(x)
+                                                if (at - x).norm_squared()
+                                                    < PATCH_DRIFT_MM * PATCH_DRIFT_MM =>
+                                            {
+                                                Tracked::Declined(x)
+                                            }
+                                            _ => bowl
+                                                .patch(&at, patch_reach)
+                                                .map_or(Tracked::Declined(at), Tracked::Patch),
+                                        };
+                                    }
+                                    s
+                                }
+                                Err(bound) => {
+                                    if coherent {
+                                        self.clearance[k] = Clearance {
+                                            anchor: at,
+                                            bound: *bound,
+                                        };
+                                    }
+                                    continue;
+                                }
+                            };
+                            let cell = &self.samples[k];
+                            if let Some((c, surface)) = cell_contact(bowl, pad, &frame, cell, s, a)
+                            {
+                                totals.add(&c, a);
+                                self.points[k] = PadPointState {
+                                    surface_point: surface.closest,
+                                    pressure: c.pressure,
+                                    slide_speed: c.slide_speed,
+                                    preston: c.preston,
+                                    segment: surface.segment,
+                                    profile_r: surface.profile_r,
+                                    profile_z: surface.profile_z,
+                                };
+                            }
+                        }
+                        b.used = 0;
+                    }
                 }
             }
         }

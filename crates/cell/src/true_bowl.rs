@@ -49,9 +49,9 @@ use std::f64::consts::TAU;
 use arm::Pose;
 use nalgebra::{Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::bowl::{BowlSurface, QUERY_LANES, SurfaceSample, revolution_hessian};
+use crate::bowl::{BowlSurface, QUERY_LANES, SurfacePatch, SurfaceSample, revolution_hessian};
 use crate::error::{CellError, finite, in_range, non_negative};
-use crate::profile::{BowlDimensions, BowlProfile, ProfileFoot};
+use crate::profile::{BowlDimensions, BowlProfile, ProfileFoot, ProfileSegment};
 use crate::rng::SplitMix64;
 use crate::trig::sin_cos_array;
 use crate::wood::{WoodGrain, WoodProperties};
@@ -255,6 +255,16 @@ struct MapAt {
     dsum: f64,
     w: f64,
     dw: f64,
+}
+
+/// The out-of-round (mapped) surface at a point: [`TrueBowl::mapped_at`].
+#[derive(Clone, Copy)]
+struct Mapped {
+    /// First-order signed distance, mm.
+    distance: f64,
+    /// Outward unit normal.
+    normal: Vector3<f64>,
+    foot: ProfileFoot,
 }
 
 /// One evaluation of the level-set function and its gradient.
@@ -540,8 +550,18 @@ impl TrueBowl {
     /// `c > band` the lower bound of the query's distance that proves it.
     #[inline]
     fn level_within(&self, p: &Point3<f64>, band: f64) -> Result<LevelSample, f64> {
+        let m = self.mapped_at(p);
+        // Waviness displaces the mapped surface along its normal by W at the base point.
+        self.clear_of(band, m.distance)?;
+        Ok(self.waved(p, m.normal, m.distance, m.foot))
+    }
+
+    /// The out-of-round (mapped) surface at `p`, before the waviness: its first-order
+    /// distance `ψ/|∇ψ|`, unit normal `∇ψ/|∇ψ|` and profile foot (module docs).
+    #[inline(always)]
+    fn mapped_at(&self, p: &Point3<f64>) -> Mapped {
         if p.z <= 0.0 {
-            return self.level_within_flat(p, band);
+            return self.mapped_at_flat(p);
         }
         let MapAt {
             c: c1,
@@ -564,12 +584,33 @@ impl TrueBowl {
         let g_map = Vector3::new(g_r * c1 - g_t * s1, g_r * s1 + g_t * c1, g_z);
         let gm = g_map.norm();
         let inv_gm = 1.0 / gm;
-        let n_map = g_map * inv_gm;
-        // Distance to the out-of-round (mapped) surface, first order.
-        let d_map = foot.signed_distance * inv_gm;
-        // Waviness displaces the mapped surface along its normal by W at the base point.
-        self.clear_of(band, d_map)?;
-        Ok(self.waved(p, n_map, d_map, foot))
+        Mapped {
+            distance: foot.signed_distance * inv_gm,
+            normal: g_map * inv_gm,
+            foot,
+        }
+    }
+
+    /// [`Self::mapped_at`] for `z ≤ 0` (at and below the flat, where a pressed pad
+    /// spends most of its time): the blend `s(z/H)` and its slope vanish there, so the
+    /// out-of-round map is the identity (`ε = 0`, `∇ψ = ∇d_nom`, a unit vector) and the
+    /// harmonics, the map's gradient and its normalisation drop out. Same formulas as the
+    /// general case with `ε = ε_z = ε_θ = 0`.
+    #[inline]
+    fn mapped_at_flat(&self, p: &Point3<f64>) -> Mapped {
+        let r = (p.x * p.x + p.y * p.y).sqrt();
+        let (c1, s1) = if r > 1e-12 {
+            let ir = 1.0 / r;
+            (p.x * ir, p.y * ir)
+        } else {
+            (1.0, 0.0)
+        };
+        let foot = self.profile.closest(r, p.z);
+        Mapped {
+            distance: foot.signed_distance,
+            normal: Vector3::new(foot.normal_r * c1, foot.normal_r * s1, foot.normal_z),
+            foot,
+        }
     }
 
     /// `Err(c)` when the mapped distance `d_map` proves the query's distance exceeds
@@ -581,27 +622,6 @@ impl TrueBowl {
             return Err((d_map - self.wave_bound) / (1.0 + self.slope_bound));
         }
         Ok(())
-    }
-
-    /// [`Self::level_within`] for `z ≤ 0` (at and below the flat, where a pressed pad
-    /// spends most of its time): the blend `s(z/H)` and its slope vanish there, so the
-    /// out-of-round map is the identity (`ε = 0`, `∇ψ = ∇d_nom`, a unit vector) and the
-    /// harmonics, the map's gradient and its normalisation drop out. Same formulas as the
-    /// general case with `ε = ε_z = ε_θ = 0`.
-    #[inline]
-    fn level_within_flat(&self, p: &Point3<f64>, band: f64) -> Result<LevelSample, f64> {
-        let r = (p.x * p.x + p.y * p.y).sqrt();
-        let (c1, s1) = if r > 1e-12 {
-            let ir = 1.0 / r;
-            (p.x * ir, p.y * ir)
-        } else {
-            (1.0, 0.0)
-        };
-        let foot = self.profile.closest(r, p.z);
-        let n_map = Vector3::new(foot.normal_r * c1, foot.normal_r * s1, foot.normal_z);
-        let d_map = foot.signed_distance;
-        self.clear_of(band, d_map)?;
-        Ok(self.waved(p, n_map, d_map, foot))
     }
 
     /// The waviness applied to the out-of-round surface: `φ = d_map − W(x_b)`,
@@ -629,6 +649,62 @@ impl TrueBowl {
             grad: n_map - w_tan,
             foot,
         }
+    }
+
+    /// The lanes' waviness at their base points `p − d_map·n_map` (the sixteen phases'
+    /// sines in one pass) and the query's answer from it, as [`Self::waved`] and
+    /// [`BowlSurface::query_or_clearance`] compute it one point at a time; `feet` are
+    /// the lanes' profile pieces and foot `(r, z)`.
+    #[inline(always)]
+    fn waved_lanes(
+        &self,
+        p: &[Point3<f64>; QUERY_LANES],
+        band: &[f64; QUERY_LANES],
+        n_map: &[Vector3<f64>; QUERY_LANES],
+        d_map: &[f64; QUERY_LANES],
+        feet: &[(ProfileSegment, f64, f64); QUERY_LANES],
+    ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
+        const L: usize = QUERY_LANES;
+        let mut phases = [0.0; L * WAVE_COUNT];
+        for j in 0..L {
+            let base = p[j] - n_map[j] * d_map[j];
+            let ph = self.wave_set.phases(&base);
+            phases[j * WAVE_COUNT..(j + 1) * WAVE_COUNT].copy_from_slice(&ph);
+        }
+        let (sn, cs) = sin_cos_array(&phases);
+        let ws = &self.wave_set;
+        let mut out = [Err(f64::INFINITY); L];
+        for j in 0..L {
+            if let Err(c) = self.clear_of(band[j], d_map[j]) {
+                out[j] = Err(c);
+                continue;
+            }
+            let (mut w_sum, mut w_grad) = (0.0, Vector3::zeros());
+            for i in 0..WAVE_COUNT {
+                let q = j * WAVE_COUNT + i;
+                w_sum += ws.amplitude[i] * sn[q];
+                w_grad += Vector3::new(ws.ak[0][i], ws.ak[1][i], ws.ak[2][i]) * cs[q];
+            }
+            let n0 = n_map[j];
+            let grad = n0 - (w_grad - n0 * n0.dot(&w_grad));
+            let ign = 1.0 / grad.norm();
+            let n = grad * ign;
+            let d = (d_map[j] - w_sum) * ign;
+            let (segment, profile_r, profile_z) = feet[j];
+            out[j] = if d >= band[j] {
+                Err(d)
+            } else {
+                Ok(SurfaceSample {
+                    signed_distance: d,
+                    normal: n,
+                    closest: p[j] - n * d,
+                    segment,
+                    profile_r,
+                    profile_z,
+                })
+            };
+        }
+        out
     }
 
     /// Refined closest point, signed distance and normal at `p` (bowl frame, mm); see the
@@ -748,10 +824,9 @@ impl BowlSurface for TrueBowl {
             (sum[j], dsum[j], w[j], dw[j], inv_scale[j]) = (m.sum, m.dsum, m.w, m.dw, is);
         }
         let feet = self.profile.closest_lanes(&rho, &z);
-        // The mapped surface's normal and distance, and the base points.
+        // The mapped surface's normal and distance.
         let mut n_map = [Vector3::zeros(); L];
         let mut d_map = [0.0; L];
-        let mut phases = [0.0; L * WAVE_COUNT];
         for j in 0..L {
             let (nr, nz) = (feet[j].normal_r, feet[j].normal_z);
             let is = inv_scale[j];
@@ -762,44 +837,84 @@ impl BowlSurface for TrueBowl {
             let inv_gm = 1.0 / g_map.norm();
             n_map[j] = g_map * inv_gm;
             d_map[j] = feet[j].signed_distance * inv_gm;
-            let base = p[j] - n_map[j] * d_map[j];
-            let ph = self.wave_set.phases(&base);
-            phases[j * WAVE_COUNT..(j + 1) * WAVE_COUNT].copy_from_slice(&ph);
         }
-        let (sn, cs) = sin_cos_array(&phases);
-        let ws = &self.wave_set;
-        let mut out = [Err(f64::INFINITY); L];
+        let feet = feet.map(|f| (f.segment, f.r, f.z));
+        self.waved_lanes(p, band, &n_map, &d_map, &feet)
+    }
+
+    /// A patch of the mapped (out-of-round) surface at `p`: its distance and normal
+    /// there, and the Hessian by central differences of the normal over ±0.25 mm, whose
+    /// error (≈ h²/6·|∇³n|) is far below the model's own third-order term. Declined
+    /// where [`revolution_hessian`] declines within `2(reach + |d|)` plus that step (the
+    /// flat's edge, the rim's corner and pieces, the axis) and wherever a difference
+    /// point's foot lies on another piece.
+    fn patch(&self, p: &Point3<f64>, reach: f64) -> Option<SurfacePatch> {
+        const STEP_MM: f64 = 0.25;
+        let m = self.mapped_at(p);
+        let at = SurfaceSample {
+            signed_distance: m.distance,
+            normal: m.normal,
+            closest: p - m.normal * m.distance,
+            segment: m.foot.segment,
+            profile_r: m.foot.r,
+            profile_z: m.foot.z,
+        };
+        // A point within `reach` of the anchor is within `reach + |d|` of its foot, so
+        // a piece whose nearest point is farther than twice that cannot become the
+        // nearer one (and no curvature jump lies within the patch).
+        revolution_hessian(
+            &self.profile,
+            &at,
+            2.0 * (reach + m.distance.abs()) + STEP_MM,
+        )?;
+        // The first-order distance's gradient is the normal only up to `d·∇(1/|∇ψ|)`,
+        // which over a few mm is worth microns: the distance is modelled with its own
+        // differenced gradient, the normal with its own Jacobian.
+        let (mut gradient, mut jacobian) = (Vector3::zeros(), Matrix3::zeros());
+        for i in 0..3 {
+            let mut e = Vector3::zeros();
+            e[i] = STEP_MM;
+            let (plus, minus) = (self.mapped_at(&(p + e)), self.mapped_at(&(p - e)));
+            if plus.foot.segment != m.foot.segment || minus.foot.segment != m.foot.segment {
+                return None;
+            }
+            gradient[i] = (plus.distance - minus.distance) * (0.5 / STEP_MM);
+            jacobian.set_column(i, &((plus.normal - minus.normal) * (0.5 / STEP_MM)));
+        }
+        let base = at.closest;
+        let r = (base.x * base.x + base.y * base.y).sqrt();
+        Some(SurfacePatch {
+            anchor: *p,
+            reach,
+            distance: m.distance,
+            gradient,
+            hessian: (jacobian + jacobian.transpose()) * 0.5,
+            normal: m.normal,
+            normal_jacobian: jacobian,
+            segment: m.foot.segment,
+            profile_r: m.foot.r,
+            profile_z: m.foot.z,
+            radial_scale: if r > 1e-9 { m.foot.r / r } else { 1.0 },
+        })
+    }
+
+    /// The mapped surface from each lane's patch ([`SurfacePatch::smooth_at`]), the
+    /// waviness and the rest exactly as in [`Self::query_or_clearance_lanes`].
+    fn query_or_clearance_on_patches(
+        &self,
+        patches: &[SurfacePatch; QUERY_LANES],
+        p: &[Point3<f64>; QUERY_LANES],
+        band: &[f64; QUERY_LANES],
+    ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
+        const L: usize = QUERY_LANES;
+        let mut n_map = [Vector3::zeros(); L];
+        let mut d_map = [0.0; L];
+        let mut feet = [(ProfileSegment::Flat, 0.0, 0.0); L];
         for j in 0..L {
-            if let Err(c) = self.clear_of(band[j], d_map[j]) {
-                out[j] = Err(c);
-                continue;
-            }
-            let (mut w_sum, mut w_grad) = (0.0, Vector3::zeros());
-            for i in 0..WAVE_COUNT {
-                let q = j * WAVE_COUNT + i;
-                w_sum += ws.amplitude[i] * sn[q];
-                w_grad += Vector3::new(ws.ak[0][i], ws.ak[1][i], ws.ak[2][i]) * cs[q];
-            }
-            let n0 = n_map[j];
-            let grad = n0 - (w_grad - n0 * n0.dot(&w_grad));
-            let ign = 1.0 / grad.norm();
-            let n = grad * ign;
-            let d = (d_map[j] - w_sum) * ign;
-            let f = &feet[j];
-            out[j] = if d >= band[j] {
-                Err(d)
-            } else {
-                Ok(SurfaceSample {
-                    signed_distance: d,
-                    normal: n,
-                    closest: p[j] - n * d,
-                    segment: f.segment,
-                    profile_r: f.r,
-                    profile_z: f.z,
-                })
-            };
+            let (d, n, (r, z)) = patches[j].smooth_at(&p[j]);
+            (d_map[j], n_map[j], feet[j]) = (d, n, (patches[j].segment, r, z));
         }
-        out
+        self.waved_lanes(p, band, &n_map, &d_map, &feet)
     }
 
     /// The true-dimension surface of revolution's Hessian ([`revolution_hessian`]) plus
@@ -1016,6 +1131,78 @@ mod tests {
             span = (span.0 / 8.0, span.1 / 8.0);
         }
         best
+    }
+
+    /// Property: a surface patch reproduces the exact query within its reach: on the
+    /// wall and the flat of several true bowls (anchors within ±2 mm of the surface,
+    /// offsets up to the default sander's 3.2 mm orbit plus 1 mm of drift, the waviness
+    /// evaluated exactly), the distance within 2.5 µm (≈ 1 % of a 0.25 mm pad
+    /// penetration; the worst is the hoop curvature's variation low on the wall) and
+    /// the normal within 1.5e-3 rad, with the same profile piece and its foot within
+    /// 0.25 mm (the out-of-round's strain over the offset; the foot only places removal
+    /// on 5 mm cells); patches are declined only near the flat's edge, the rim's corner
+    /// and the axis.
+    #[test]
+    fn patch_matches_the_exact_query_within_its_reach() {
+        let reach = 4.2;
+        let mut rng = SplitMix64::new(7);
+        let (mut worst_d, mut worst_n, mut worst_foot) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut built, mut declined_near_junction) = (0, 0);
+        for seed in [2, 5, 11] {
+            let b = bowl(seed);
+            let prof = b.profile;
+            for _ in 0..2000 {
+                let th = rng.uniform(-3.2, 3.2);
+                let (r, z) = if rng.next_f64() < 0.7 {
+                    let (r0, z0) = prof.wall_point(rng.uniform(0.0, std::f64::consts::FRAC_PI_2));
+                    let f = prof.closest(r0, z0);
+                    let off = rng.uniform(-2.0, 2.0);
+                    (r0 + off * f.normal_r, z0 + off * f.normal_z)
+                } else {
+                    (rng.uniform(0.0, 40.0), rng.uniform(-2.0, 2.0))
+                };
+                let anchor = Point3::new(r * th.cos(), r * th.sin(), z);
+                let Some(patch) = b.patch(&anchor, reach) else {
+                    let foot = b.mapped_at(&anchor).foot;
+                    let (a, rim, h) = (prof.flat_radius(), prof.rim_radius(), prof.depth());
+                    let near_mm = 2.0 * (reach + foot.signed_distance.abs()) + 0.5;
+                    let near = (foot.r - a).hypot(foot.z) < near_mm
+                        || (foot.r - rim).hypot(foot.z - h) < near_mm
+                        || foot.r < near_mm
+                        || foot.segment != ProfileSegment::Wall
+                            && foot.segment != ProfileSegment::Flat;
+                    assert!(near, "declined away from the junctions at {anchor:?}");
+                    declined_near_junction += 1;
+                    continue;
+                };
+                built += 1;
+                let mut pts = [Point3::origin(); QUERY_LANES];
+                for p in pts.iter_mut() {
+                    let u = Vector3::new(rng.normal(), rng.normal(), rng.normal());
+                    *p = anchor + u.normalize() * rng.uniform(0.0, reach);
+                }
+                let band = [f64::INFINITY; QUERY_LANES];
+                let got = b.query_or_clearance_on_patches(&[patch; QUERY_LANES], &pts, &band);
+                for (p, g) in pts.iter().zip(got) {
+                    let (Ok(g), exact) = (g, b.query(p)) else {
+                        panic!("no answer at {p:?}");
+                    };
+                    worst_d = worst_d.max((g.signed_distance - exact.signed_distance).abs());
+                    worst_n = worst_n.max((g.normal - exact.normal).norm());
+                    assert_eq!(g.segment, exact.segment, "{p:?}");
+                    worst_foot = worst_foot
+                        .max((g.profile_r - exact.profile_r).hypot(g.profile_z - exact.profile_z));
+                }
+            }
+        }
+        eprintln!(
+            "{built} patches ({declined_near_junction} declined near a junction); worst distance {worst_d:e} mm, normal {worst_n:e}, foot {worst_foot:e} mm"
+        );
+        assert!(built > 4000, "{built}");
+        assert!(
+            worst_d < 2.5e-3 && worst_n < 1.5e-3 && worst_foot < 0.25,
+            "{worst_d} {worst_n} {worst_foot}"
+        );
     }
 
     /// Property: the lane-wise query answers every lane as the single query does —

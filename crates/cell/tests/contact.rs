@@ -559,3 +559,59 @@ fn coherent_evaluation_equals_the_stand_alone_one_when_the_pad_leaves() {
         "touching {touching}, far {far}"
     );
 }
+
+/// Property: `evaluate_tracking` (pad samples queried through their surface patches)
+/// agrees with the stand-alone `evaluate` along the pass down the wall of
+/// [`coherent_evaluation_equals_the_stand_alone_one`], rocking tilt and orbit running:
+/// at every step pressed by more than 1 N the normal force within 0.5 % and the
+/// force vector within 0.5 % of its size (0.09 % and 0.14 % seen), and over the pass
+/// the mean normal force within 0.01 % (0.002 % seen); both touch on the same steps.
+#[test]
+fn tracking_evaluation_agrees_with_the_stand_alone_one() {
+    let bowl = TrueBowl::generate(
+        BowlDimensions::NOMINAL,
+        Pose::translation(500.0, 0.0, 0.0),
+        &TrueBowlVariation::default(),
+        3,
+    )
+    .unwrap();
+    let mut tracking = SanderContact::new(SanderModel::default()).unwrap();
+    let mut fresh = SanderContact::new(SanderModel::default()).unwrap();
+    let (mut worst_normal, mut worst_force) = (0.0f64, 0.0f64);
+    let (mut sum_tracking, mut sum_fresh, mut pressed) = (0.0, 0.0, 0);
+    for k in 0..4000 {
+        let t = k as f64 * 5e-4;
+        let z = 90.0 - 30.0 * t;
+        let (closest, normal) = to_world(&bowl, &bowl.closest_point(&Point3::new(140.0, 0.0, z)));
+        let tilt_deg = 30.0 + 15.0 * (std::f64::consts::TAU * 0.7 * t).sin();
+        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
+        let dir = tilt * -normal;
+        let press = (40.0 - 45.0 * t).max(-0.6);
+        let tool = ToolState {
+            linear_velocity: Vector3::new(0.0, 0.0, -30.0),
+            ..ToolState::at_rest(pose(closest - dir * press, dir), t)
+        };
+        let a = *tracking.evaluate_tracking(&bowl, &tool);
+        let b = *fresh.evaluate(&bowl, &tool);
+        assert_eq!(a.normal_force > 0.0, b.normal_force > 0.0, "step {k}");
+        if b.normal_force > 1.0 {
+            pressed += 1;
+            worst_normal = worst_normal.max((a.normal_force / b.normal_force - 1.0).abs());
+            worst_force = worst_force.max((a.force - b.force).norm() / b.force.norm());
+            sum_tracking += a.normal_force;
+            sum_fresh += b.normal_force;
+        }
+    }
+    let mean = (sum_tracking / sum_fresh - 1.0).abs();
+    eprintln!(
+        "{pressed} pressed steps: worst normal force {:.4} %, force {:.4} %, mean {:.5} %",
+        100.0 * worst_normal,
+        100.0 * worst_force,
+        100.0 * mean
+    );
+    assert!(pressed > 2000, "{pressed}");
+    assert!(
+        worst_normal < 5e-3 && worst_force < 5e-3 && mean < 1e-4,
+        "{worst_normal} {worst_force} {mean}"
+    );
+}

@@ -53,6 +53,7 @@ fn per_step_functions_do_not_allocate() {
             .signed_distance;
         acc += sander.evaluate(&bowl, &tool).force.z;
         acc += sander.evaluate_coherent(&bowl, &tool).force.z;
+        acc += sander.evaluate_tracking(&bowl, &tool).force.z;
         acc += btu.evaluate(&bowl, &tool).force.z;
         map.deposit(&sander, 1e-4);
         pending.add(&sander, 1e-4);

@@ -478,7 +478,7 @@ impl SimCell {
             };
             contact = match c {
                 Contact::Sander(s, pending) => {
-                    let w = *s.evaluate_coherent(&bowl.surface, &state);
+                    let w = *s.evaluate_tracking(&bowl.surface, &state);
                     if w.contact_fraction > 0.0 {
                         pending.add(s, self.h);
                     }
