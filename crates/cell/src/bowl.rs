@@ -172,7 +172,7 @@ pub trait BowlSurface {
     #[inline]
     fn query_or_clearance_on_patches(
         &self,
-        _patches: &[SurfacePatch; QUERY_LANES],
+        _patches: [&SurfacePatch; QUERY_LANES],
         p: &[Point3<f64>; QUERY_LANES],
         band: &[f64; QUERY_LANES],
     ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {

@@ -22,6 +22,13 @@
 //! four more queries; near the profile's junctions (flat edge, rim corner), where the
 //! curvature jumps, they are queried exactly.
 //!
+//! A simulation evaluates the same pad step after step, so a sample keeps what it
+//! learnt ([`SanderContact::evaluate_tracking`]): a proven clearance while it stays out
+//! of reach, and in reach a [`crate::bowl::SurfacePatch`] — a second-order model of
+//! the bowl's smooth part built where it was last queried exactly, covering the orbit's
+//! circle plus 1 mm of drift — through which it is queried with only the waviness
+//! evaluated afresh.
+//!
 //! `t_f` is the foam thickness (beyond it the rigid backing plate, `k_b`, takes over),
 //! `v_t` the point's velocity relative to the wood, tangential part, including the
 //! orbit. Coulomb friction is *regularised* by `v/√(v² + v_ε²)` (smooth, bounded slope
@@ -309,15 +316,31 @@ pub struct SanderContact {
 const PATCH_DRIFT_MM: f64 = 1.0;
 
 /// A pad sample's surface patch while tracking.
+// Inline, not boxed: the states live in a vector allocated once, and a boxed patch
+// would allocate in the step loop each time one is rebuilt.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Tracked {
-    /// None yet (or the sample left the band).
+    /// None yet.
     Unknown,
     /// The bowl declined one at this point (bowl frame, mm): a junction is near; asked
-    /// again only once the sample has moved [`PATCH_DRIFT_MM`] from it.
+    /// again only once the sample has moved farther from it than a patch would reach.
     Declined(Point3<f64>),
     /// Queries go through this patch while it covers the sample.
     Patch(SurfacePatch),
+}
+
+impl Tracked {
+    /// The state after an exact query at `p` (bowl frame, mm): a new patch reaching
+    /// `reach` mm, unless the bowl declined one within that reach of `p` before.
+    fn renewed<S: BowlSurface + ?Sized>(self, bowl: &S, p: &Point3<f64>, reach: f64) -> Self {
+        match self {
+            Tracked::Declined(x) if (p - x).norm_squared() < reach * reach => self,
+            _ => bowl
+                .patch(p, reach)
+                .map_or(Tracked::Declined(*p), Tracked::Patch),
+        }
+    }
 }
 
 /// Which of [`SanderContact`]'s evaluations runs.
@@ -397,16 +420,22 @@ impl LaneBatch {
         bowl.query_or_clearance_lanes(&self.point, &self.band)
     }
 
-    /// [`Self::query`] through the lanes' patches (spare lanes repeat the first).
+    /// [`Self::query`] through the samples' patches in `tracked` (spare lanes repeat the
+    /// first).
     #[inline]
     fn query_on_patches<S: BowlSurface + ?Sized>(
         &mut self,
         bowl: &S,
-        patches: &mut [SurfacePatch; QUERY_LANES],
+        tracked: &[Tracked],
     ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
         for j in self.used..QUERY_LANES {
-            (self.point[j], self.band[j], patches[j]) = (self.point[0], self.band[0], patches[0]);
+            (self.index[j], self.point[j], self.band[j]) =
+                (self.index[0], self.point[0], self.band[0]);
         }
+        let patches = self.index.map(|k| match &tracked[k] {
+            Tracked::Patch(p) => p,
+            _ => &SurfacePatch::EMPTY,
+        });
         bowl.query_or_clearance_on_patches(patches, &self.point, &self.band)
     }
 }
@@ -597,7 +626,8 @@ impl SanderContact {
     /// while the arm moves it ≈ 0.01 mm per step, so one patch serves tens of steps.
     /// Not bit for bit [`Self::evaluate`]: the patch's third-order error (≤ 2.5 µm of
     /// distance, ≈ 1 % of a typical 0.25 mm penetration at worst) and the summation
-    /// order of the two query kinds differ. Same rules for switching bowls as [`Self::evaluate_coherent`].
+    /// order of the two query kinds differ. Same rules for switching bowls as
+    /// [`Self::evaluate_coherent`].
     pub fn evaluate_tracking<S: BowlSurface + ?Sized>(
         &mut self,
         bowl: &S,
@@ -687,7 +717,6 @@ impl SanderContact {
             let patch_reach = orbit.orbit_diameter + PATCH_DRIFT_MM;
             let mut batch = LaneBatch::EMPTY;
             let mut patched = LaneBatch::EMPTY;
-            let mut patch_of = [SurfacePatch::EMPTY; QUERY_LANES];
             let n = self.samples.len();
             for k in 0..n {
                 let cell = &self.samples[k];
@@ -697,41 +726,41 @@ impl SanderContact {
                 let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
                 let (p_x, band) = (frame.centre + point.arm, cell.reach + sag);
                 if !(coherent && self.clearance[k].holds(&p_x, band)) {
-                    match self.patches[k] {
+                    match &self.patches[k] {
                         Tracked::Patch(pt) if tracking && pt.covers(&p_x) => {
-                            patch_of[patched.used] = pt;
-                            patched.push(k, p_x, band);
+                            patched.push(k, p_x, band)
                         }
                         _ => batch.push(k, p_x, band),
                     }
                 }
                 let last = k + 1 == n;
+                if !(last || batch.used == QUERY_LANES || patched.used == QUERY_LANES) {
+                    continue;
+                }
                 for (b, on_patches) in [(&mut batch, false), (&mut patched, true)] {
                     if b.used == QUERY_LANES || (last && b.used > 0) {
                         let answers = if on_patches {
-                            b.query_on_patches(bowl, &mut patch_of)
+                            b.query_on_patches(bowl, &self.patches)
                         } else {
                             b.query(bowl)
                         };
                         for (j, answer) in answers.iter().enumerate().take(b.used) {
                             let (k, at) = (b.index[j], b.point[j]);
+                            // An exact answer in reach, or just out of it (where a kept
+                            // clearance would not hold for long), renews the patch.
+                            if tracking && !on_patches {
+                                let near = answer
+                                    .as_ref()
+                                    .map_or_else(|&d| d < b.band[j] + patch_reach + 1.0, |_| true);
+                                if near {
+                                    self.patches[k] =
+                                        self.patches[k].renewed(bowl, &at, patch_reach);
+                                }
+                            }
                             let s = match answer {
                                 Ok(s) => {
                                     if coherent {
                                         self.clearance[k] = Clearance::UNKNOWN;
-                                    }
-                                    if tracking && !on_patches {
-                                        self.patches[k] = match self.patches[k] {
-                                            Tracked::Declined(x)
-                                                if (at - x).norm_squared()
-                                                    < PATCH_DRIFT_MM * PATCH_DRIFT_MM =>
-                                            {
-                                                Tracked::Declined(x)
-                                            }
-                                            _ => bowl
-                                                .patch(&at, patch_reach)
-                                                .map_or(Tracked::Declined(at), Tracked::Patch),
-                                        };
                                     }
                                     s
                                 }

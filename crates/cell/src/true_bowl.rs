@@ -845,28 +845,36 @@ impl BowlSurface for TrueBowl {
     /// A patch of the mapped (out-of-round) surface at `p`: its distance and normal
     /// there, and the Hessian by central differences of the normal over ±0.25 mm, whose
     /// error (≈ h²/6·|∇³n|) is far below the model's own third-order term. Declined
-    /// where [`revolution_hessian`] declines within `2(reach + |d|)` plus that step (the
-    /// flat's edge, the rim's corner and pieces, the axis) and wherever a difference
-    /// point's foot lies on another piece.
+    /// on the rim's pieces, within `1.1·reach` of the flat's edge, within
+    /// `2(reach + |d|)` of the rim's corner, and wherever a difference point's foot lies
+    /// on another piece.
     fn patch(&self, p: &Point3<f64>, reach: f64) -> Option<SurfacePatch> {
         const STEP_MM: f64 = 0.25;
         let m = self.mapped_at(p);
-        let at = SurfaceSample {
-            signed_distance: m.distance,
-            normal: m.normal,
-            closest: p - m.normal * m.distance,
-            segment: m.foot.segment,
-            profile_r: m.foot.r,
-            profile_z: m.foot.z,
+        // The patch must not reach across a junction of the profile. Along a smooth
+        // piece the foot of a point within `reach` of the anchor stays within
+        // `reach/(1 − |d|κ)` of the anchor's foot (κ ≤ 1/36 mm⁻¹ here: 10 % covers
+        // |d| ≤ 3 mm), but across the rim's convex corner it can jump: a point within
+        // `reach + |d|` of the anchor's foot takes the corner as its foot only if the
+        // corner is within twice that.
+        let (a, rim, h) = (
+            self.profile.flat_radius(),
+            self.profile.rim_radius(),
+            self.profile.depth(),
+        );
+        let (fr, fz) = (m.foot.r, m.foot.z);
+        let along = 1.1 * reach + STEP_MM;
+        let corner = 2.0 * (reach + m.distance.abs()) + STEP_MM;
+        let clear = match m.foot.segment {
+            ProfileSegment::Flat => a - fr > along,
+            ProfileSegment::Wall => {
+                (fr - a).hypot(fz) > along && (rim - fr).hypot(h - fz) > corner && fr > along
+            }
+            ProfileSegment::RimTop | ProfileSegment::OuterWall => false,
         };
-        // A point within `reach` of the anchor is within `reach + |d|` of its foot, so
-        // a piece whose nearest point is farther than twice that cannot become the
-        // nearer one (and no curvature jump lies within the patch).
-        revolution_hessian(
-            &self.profile,
-            &at,
-            2.0 * (reach + m.distance.abs()) + STEP_MM,
-        )?;
+        if !clear {
+            return None;
+        }
         // The first-order distance's gradient is the normal only up to `d·∇(1/|∇ψ|)`,
         // which over a few mm is worth microns: the distance is modelled with its own
         // differenced gradient, the normal with its own Jacobian.
@@ -881,7 +889,7 @@ impl BowlSurface for TrueBowl {
             gradient[i] = (plus.distance - minus.distance) * (0.5 / STEP_MM);
             jacobian.set_column(i, &((plus.normal - minus.normal) * (0.5 / STEP_MM)));
         }
-        let base = at.closest;
+        let base = p - m.normal * m.distance;
         let r = (base.x * base.x + base.y * base.y).sqrt();
         Some(SurfacePatch {
             anchor: *p,
@@ -902,7 +910,7 @@ impl BowlSurface for TrueBowl {
     /// waviness and the rest exactly as in [`Self::query_or_clearance_lanes`].
     fn query_or_clearance_on_patches(
         &self,
-        patches: &[SurfacePatch; QUERY_LANES],
+        patches: [&SurfacePatch; QUERY_LANES],
         p: &[Point3<f64>; QUERY_LANES],
         band: &[f64; QUERY_LANES],
     ) -> [Result<SurfaceSample, f64>; QUERY_LANES] {
@@ -1182,7 +1190,7 @@ mod tests {
                     *p = anchor + u.normalize() * rng.uniform(0.0, reach);
                 }
                 let band = [f64::INFINITY; QUERY_LANES];
-                let got = b.query_or_clearance_on_patches(&[patch; QUERY_LANES], &pts, &band);
+                let got = b.query_or_clearance_on_patches([&patch; QUERY_LANES], &pts, &band);
                 for (p, g) in pts.iter().zip(got) {
                     let (Ok(g), exact) = (g, b.query(p)) else {
                         panic!("no answer at {p:?}");

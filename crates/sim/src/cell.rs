@@ -159,8 +159,9 @@ impl SimConfig {
 /// The contact evaluator of the mounted tool.
 #[derive(Clone, Debug)]
 enum Contact {
-    /// The sander, and its pad samples' removal since the last deposit.
-    Sander(SanderContact, RemovalAccumulator),
+    /// The sander (boxed: its evaluator is several times the BTU's size), and its pad
+    /// samples' removal since the last deposit.
+    Sander(Box<SanderContact>, RemovalAccumulator),
     Btu(BtuContact),
 }
 
@@ -266,7 +267,7 @@ impl SimCell {
             ContactTool::Sander(m) => {
                 let sander = SanderContact::new(m)?;
                 let pending = RemovalAccumulator::new(&sander);
-                Contact::Sander(sander, pending)
+                Contact::Sander(Box::new(sander), pending)
             }
             ContactTool::Btu(m) => Contact::Btu(BtuContact::new(m)?),
         };
