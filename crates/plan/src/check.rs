@@ -259,9 +259,6 @@ struct RateLimit {
 }
 
 impl RateLimit {
-    /// Raises `peak` (value, joint, time) with sample `s`'s joint rates `rates` and keeps
-    /// the first failure. The joints are visited one by one only when the largest rate
-    /// raises the peak or breaks the limit.
     /// Whether [`Self::track`] has anything to do for `rates`: their largest raises
     /// `peak` or breaks the limit (the test `track` starts with).
     #[inline]
@@ -270,6 +267,9 @@ impl RateLimit {
         !(max <= peak.0 && max <= self.limit * (1.0 + 1e-9))
     }
 
+    /// Raises `peak` (value, joint, time) with sample `s`'s joint rates `rates` and keeps
+    /// the first failure. The joints are visited one by one only when the largest rate
+    /// raises the peak or breaks the limit.
     fn track(
         &self,
         rates: &JointVector,

@@ -19,33 +19,31 @@
 //! SplitMix64 sub-streams; time is a step count; nothing reads the wall clock. Per-step
 //! work allocates nothing (tested with a counting allocator).
 
-//! # Performance (criterion, `cargo bench -p sim --bench physics -- --warm-up-time 1
-//! --measurement-time 3`, shared 2-core machine, 2026-12-15 07:18 UTC, load ≈ 1; the
-//! code before the contact-perf work in the same sitting in brackets)
+//! # Performance
 //!
-//! | what | time |
-//! | --- | --- |
-//! | physics step, arm + sensor, no bowl | 1.7 µs quiet (unchanged) |
-//! | physics step, pad flat on the bottom, all 64 cells pressed, 0.25 ms step | 14.7 µs (22.1) |
-//! | physics step, pad tilted 10° on the wall, half of it pressed | 17.9 µs (36.6) |
-//! | — of which the 16 four-lane true-bowl queries (64 samples) | ≈ 6.5 µs |
-//! | — of which pressure, friction, moments, 2×2 refinement of ≈ 14 cells | ≈ 7 µs |
-//! | — of which plant, kinematics, sensor, removal | ≈ 4 µs |
-//! | one simulated second on the wall, 0.4 ms step | 56 ms (97) |
-//! | `bowlsand run` (55 s, 0.4 ms step) | ≈ 1.0 s loop, ≈ 50× real time (1.55 s, 35×); 7.3 G instructions (8.4 G) |
+//! Instructions per physics step (callgrind, `examples/contact_steps.rs`, steady on
+//! a shared machine whose wall times wander by tens of percent; wall times in the
+//! README):
 //!
-//! In contact the `cell` crate's per-pad-sample work dominates: one exact true-bowl
-//! query per pressed or nearly pressed sample (profile foot, out-of-round map, four
-//! waviness waves), taken four samples at a time
-//! (`cell::BowlSurface::query_or_clearance_lanes`: straight-line lane loops whose
-//! square roots and divisions overlap; the waves' sines from a table), and its
-//! pressure, friction and moment. Refined sub-cells come from a second-order model
-//! instead of four more queries, samples with a proven clearance are not queried again
-//! (`cell::sander::SanderContact::evaluate_coherent`), and the removal map is fed every
-//! 10 ms from an accumulator. The 4 µs target needs the per-sample cost (≈ 105 ns of
-//! query, ≈ 65 ns of mechanics per cell or sub-cell) to fall another fourfold; the 100×
-//! target also needs the run's out-of-contact work (plant, controller, log: ≈ 0.4 s of
-//! the run's ≈ 1 s) to shrink.
+//! | scene | per step | before surface patches (2026-12-18) |
+//! | --- | --- | --- |
+//! | pad tilted 10° on the wall, half of it pressed, 0.4 ms step | 115 k | 134 k |
+//! | pad flat on the bottom, all 64 cells pressed | 104 k | 112 k |
+//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 6.59 G in all | 7.13 G |
+//!
+//! In contact the `cell` crate's per-pad-sample work dominates (58 % of the run's
+//! instructions). A sample in reach of the surface is queried through the surface
+//! patch it built at its last exact query
+//! (`cell::sander::SanderContact::evaluate_tracking`: the out-of-round surface's
+//! second-order model, with the waviness evaluated afresh: ≈ 440 instructions a
+//! sample, against ≈ 1 100 for the exact four-lane query). About one query in
+//! fourteen is still exact: near the flat's edge and the rim's corner, where patches
+//! are declined, and where a sample has drifted out of its patch's reach. What remains
+//! is the mechanics — pressure, friction, moments, and the 2×2 refinement of the cells
+//! the contact front crosses, with its second-order surface (`distance_hessian`, 6 %)
+//! — then the plant (17 %), the log (6 %) and the sensor (5 %). The 4 µs target would
+//! need the step's instructions cut about fourfold, the 100× run about 40 % fewer in
+//! all.
 
 #![warn(missing_docs)]
 
