@@ -627,6 +627,8 @@ impl SanderContact {
     /// Not bit for bit [`Self::evaluate`]: the patch's third-order error (≤ 2.5 µm of
     /// distance, ≈ 1 % of a typical 0.25 mm penetration at worst) and the summation
     /// order of the two query kinds differ. Same rules for switching bowls as
+    /// [`Self::evaluate_coherent`]. A spinning pad (`pad_spin_ratio ≠ 0`) moves its
+    /// samples out of a patch's reach within a few steps, so it is evaluated as by
     /// [`Self::evaluate_coherent`].
     pub fn evaluate_tracking<S: BowlSurface + ?Sized>(
         &mut self,
@@ -643,7 +645,9 @@ impl SanderContact {
         mode: Evaluation,
     ) -> &ContactWrench {
         let coherent = mode != Evaluation::StandAlone;
-        let tracking = mode == Evaluation::Tracking;
+        // A spinning pad carries its samples around its centre, out of a patch's reach
+        // within a few steps, where rebuilding costs more than querying exactly.
+        let tracking = mode == Evaluation::Tracking && self.model.orbit.pad_spin_ratio == 0.0;
         let pad = &self.model.pad;
         let orbit = &self.model.orbit;
         // Tool in the bowl frame.

@@ -615,3 +615,40 @@ fn tracking_evaluation_agrees_with_the_stand_alone_one() {
         "{worst_normal} {worst_force} {mean}"
     );
 }
+
+/// A spinning pad (`pad_spin_ratio ≠ 0`), whose samples would leave their patches
+/// within a few steps, is evaluated by `evaluate_tracking` exactly as by the
+/// stand-alone `evaluate`, bit for bit, along a pass pressed into the wall.
+#[test]
+fn tracking_a_spinning_pad_is_the_stand_alone_evaluation() {
+    let bowl = TrueBowl::generate(
+        BowlDimensions::NOMINAL,
+        Pose::translation(500.0, 0.0, 0.0),
+        &TrueBowlVariation::default(),
+        5,
+    )
+    .unwrap();
+    let mut model = SanderModel::default();
+    model.orbit.pad_spin_ratio = 0.03;
+    let mut tracking = SanderContact::new(model).unwrap();
+    let mut fresh = SanderContact::new(model).unwrap();
+    let mut touching = 0;
+    for k in 0..1000 {
+        let t = k as f64 * 5e-4;
+        let (closest, normal) = to_world(
+            &bowl,
+            &bowl.closest_point(&Point3::new(140.0, 0.0, 70.0 - 20.0 * t)),
+        );
+        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 25f64.to_radians());
+        let dir = tilt * -normal;
+        let tool = ToolState {
+            linear_velocity: Vector3::new(0.0, 0.0, -20.0),
+            ..ToolState::at_rest(pose(closest + dir * 0.5, dir), t)
+        };
+        let a = *tracking.evaluate_tracking(&bowl, &tool);
+        let b = *fresh.evaluate(&bowl, &tool);
+        assert_eq!(a, b, "step {k}");
+        touching += usize::from(b.normal_force > 0.0);
+    }
+    assert!(touching > 900, "{touching}");
+}
