@@ -123,6 +123,36 @@ fn reproduce_prints_thesis_beside_simulated_and_checks_the_findings() {
         stdout.lines().any(|l| l.starts_with("not run: 2 ")),
         "{stdout}"
     );
+    // The fit-set line's loss is the mean squared log ratio of Table 5.1's printed
+    // `thesis | simulated` cells (to their one-decimal rounding).
+    let printed_loss: f64 = stdout
+        .lines()
+        .find(|l| l.starts_with("fit set"))
+        .and_then(|l| l.rsplit("; loss ").next())
+        .and_then(|x| x.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no fit-set loss:\n{stdout}"));
+    let table: Vec<&str> = stdout
+        .lines()
+        .skip_while(|l| !l.contains("Table 5.1"))
+        .skip(1)
+        .take_while(|l| !l.contains("Table 5."))
+        .collect();
+    let number = |t: &str| t.trim_end_matches('*').parse::<f64>().ok();
+    let mut logs = Vec::new();
+    for l in &table {
+        let t: Vec<&str> = l.split_whitespace().collect();
+        for w in t.windows(3).filter(|w| w[1] == "|") {
+            if let (Some(a), Some(b)) = (number(w[0]), number(w[2])) {
+                logs.push((b / a).ln().powi(2));
+            }
+        }
+    }
+    assert_eq!(logs.len(), 12, "{table:?}");
+    let from_cells = logs.iter().sum::<f64>() / logs.len() as f64;
+    assert!(
+        (from_cells - printed_loss).abs() < 0.05,
+        "loss {printed_loss} vs {from_cells} from the cells"
+    );
     assert!(dir.join("reproduction.md").is_file());
     let (code, _, stderr) = bowlsand(&["reproduce", "--tables", "9.9"]);
     assert_eq!(code, 2);

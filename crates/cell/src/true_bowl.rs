@@ -39,6 +39,12 @@
 //!   comes from the curvature of the perturbations and grows with the distance `d`:
 //!   `≤ 0.0005·(|d| + d²)` mm within 8 mm of the surface (≤ 0.1 % of a 1 mm pad
 //!   penetration; tested against the refined query).
+//! - [`BowlSurface::patch`] / [`BowlSurface::query_or_clearance_on_patches`] (a
+//!   simulation's pad samples, step after step): the mapped surface `d_Φ`, `∇ψ/|∇ψ|`
+//!   from a second-order model built at a nearby point (its own distance, gradient
+//!   and normal Jacobian by central differences), the waviness as above; within
+//!   2.5 µm and 1.5e-3 rad of the one-evaluation query over a 4.2 mm reach (tested),
+//!   never across the flat's edge or the rim's corner.
 //! - [`TrueBowl::closest_point`] (refined): Newton projection onto `φ = 0` along `∇φ`,
 //!   alternated with re-projection of the query onto the tangent plane, until the foot
 //!   point moves less than 1e-10 mm; it returns a point with `|φ| < 1e-9` whose normal is

@@ -110,7 +110,7 @@ pub struct Calibration {
 }
 
 /// Mean squared log ratio over the cells of `results` (∞ when a cell is missing).
-pub fn loss(results: &[RowResult]) -> f64 {
+pub fn loss<'a>(results: impl IntoIterator<Item = &'a RowResult>) -> f64 {
     let mut sum = 0.0;
     let mut n = 0usize;
     for r in results {

@@ -214,11 +214,17 @@ pub fn agreement_lines(results: &[RowResult]) -> Vec<String> {
         .filter(|r| !FIT_TABLES.contains(&r.row.table.as_str()))
         .collect();
     let line = |name: &str, a: Agreement| a.describe(name, "; ");
+    let mut fit_line = line(
+        &format!("fit set (Tables {})", FIT_TABLES.join(", ")),
+        agreement(fit.iter().copied()),
+    );
+    // The calibration's own measure, so that a run with `--set` overrides compares
+    // with the fitted values' (over the fit-set rows that were run).
+    if !fit.is_empty() {
+        let _ = write!(fit_line, "; loss {:.4}", crate::calibrate::loss(fit));
+    }
     vec![
-        line(
-            &format!("fit set (Tables {})", FIT_TABLES.join(", ")),
-            agreement(fit),
-        ),
+        fit_line,
         line("held-out set (every other table)", agreement(held)),
     ]
 }
