@@ -1148,12 +1148,13 @@ mod tests {
     }
 
     /// Property: a surface patch reproduces the exact query within its reach: on the
-    /// wall and the flat of several true bowls (anchors within ±2 mm of the surface,
+    /// wall and the flat of several true bowls (anchors within ±4.5 mm of the surface,
+    /// as far as a patch that covers a pressed sample can have been built,
     /// offsets up to the default sander's 3.2 mm orbit plus 1 mm of drift, the waviness
     /// evaluated exactly), the distance within 2.5 µm (≈ 1 % of a 0.25 mm pad
     /// penetration; the worst is the hoop curvature's variation low on the wall) and
     /// the normal within 1.5e-3 rad, with the same profile piece and its foot within
-    /// 0.25 mm (the out-of-round's strain over the offset; the foot only places removal
+    /// 0.3 mm (the out-of-round's strain over the offset; the foot only places removal
     /// on 5 mm cells); patches are declined only near the flat's edge, the rim's corner
     /// and the axis.
     #[test]
@@ -1170,10 +1171,10 @@ mod tests {
                 let (r, z) = if rng.next_f64() < 0.7 {
                     let (r0, z0) = prof.wall_point(rng.uniform(0.0, std::f64::consts::FRAC_PI_2));
                     let f = prof.closest(r0, z0);
-                    let off = rng.uniform(-2.0, 2.0);
+                    let off = rng.uniform(-4.5, 4.5);
                     (r0 + off * f.normal_r, z0 + off * f.normal_z)
                 } else {
-                    (rng.uniform(0.0, 40.0), rng.uniform(-2.0, 2.0))
+                    (rng.uniform(0.0, 40.0), rng.uniform(-4.5, 4.5))
                 };
                 let anchor = Point3::new(r * th.cos(), r * th.sin(), z);
                 let Some(patch) = b.patch(&anchor, reach) else {
@@ -1214,7 +1215,7 @@ mod tests {
         );
         assert!(built > 4000, "{built}");
         assert!(
-            worst_d < 2.5e-3 && worst_n < 1.5e-3 && worst_foot < 0.25,
+            worst_d < 2.5e-3 && worst_n < 1.5e-3 && worst_foot < 0.3,
             "{worst_d} {worst_n} {worst_foot}"
         );
     }
