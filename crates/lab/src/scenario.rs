@@ -226,8 +226,8 @@ impl CellParameters {
 pub static CELL_CALIBRATION_TOML: &str = include_str!("../../../data/cell_calibration.toml");
 
 /// The scenarios' physics step, s: 0.4 ms (five per 2 ms control period). On the
-/// default (fitted) scenario halving it to 0.2 ms changes the force RMSEs by 0.3 % and
-/// 0.2 % (4.274/4.432 → 4.286/4.442 N), inside the 2 % the step must meet (issue 4;
+/// default (fitted) scenario halving it to 0.2 ms changes the force RMSEs by 0.1 % and
+/// 0.2 % (3.372/4.227 → 3.368/4.218 N), inside the 2 % the step must meet (issue 4;
 /// `tests/runs.rs` checks the bound). The step is set by the 133 Hz orbit: with the
 /// JR3 filter at 125 Hz (an earlier fit) the same halving moved them by 1.5 %, and a
 /// 0.5 ms step, 15 samples an orbit turn, by 2.1 %.
