@@ -753,9 +753,10 @@ impl SanderContact {
                             // An exact answer in reach, or just out of it (where a kept
                             // clearance would not hold for long), renews the patch.
                             if tracking && !on_patches {
-                                let near = answer
-                                    .as_ref()
-                                    .map_or_else(|&d| d < b.band[j] + patch_reach + 1.0, |_| true);
+                                let near = match answer {
+                                    Ok(_) => true,
+                                    Err(d) => *d < b.band[j] + patch_reach + 1.0,
+                                };
                                 if near {
                                     self.patches[k] =
                                         self.patches[k].renewed(bowl, &at, patch_reach);

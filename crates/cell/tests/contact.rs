@@ -479,56 +479,80 @@ fn fast_contact_matches_refined_query() {
     );
 }
 
-/// Steps a coherent and a stand-alone sander contact side by side, 0.5 ms apart, with
-/// the tool at `tool_at(bowl, t)` on the seeded true bowl, asserting the same wrench
-/// and pad states bit for bit at every step; returns the steps in contact.
-fn coherent_matches_stand_alone(
-    seed: u64,
-    steps: usize,
-    tool_at: impl Fn(&TrueBowl, f64) -> ToolState,
-) -> usize {
-    let bowl = TrueBowl::generate(
+/// The seeded true bowl the side-by-side evaluation tests run on.
+fn test_bowl(seed: u64) -> TrueBowl {
+    TrueBowl::generate(
         BowlDimensions::NOMINAL,
         Pose::translation(500.0, 0.0, 0.0),
         &TrueBowlVariation::default(),
         seed,
     )
-    .unwrap();
-    let mut coherent = SanderContact::new(SanderModel::default()).unwrap();
-    let mut fresh = SanderContact::new(SanderModel::default()).unwrap();
+    .unwrap()
+}
+
+/// Down the wall from z = 90 to 30 mm at 30 mm/s, the pad approaching from 40 mm off
+/// the surface to 0.6 mm into it over the first 0.9 s, its tilt rocking between 15°
+/// and 45° so the far side's samples come and go: the tool at time `t` (s).
+fn down_the_wall(bowl: &TrueBowl, t: f64) -> ToolState {
+    let z = 90.0 - 30.0 * t;
+    let (closest, normal) = to_world(bowl, &bowl.closest_point(&Point3::new(140.0, 0.0, z)));
+    let tilt_deg = 30.0 + 15.0 * (std::f64::consts::TAU * 0.7 * t).sin();
+    let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
+    let dir = tilt * -normal;
+    let press = (40.0 - 45.0 * t).max(-0.6);
+    ToolState {
+        linear_velocity: Vector3::new(0.0, 0.0, -30.0),
+        ..ToolState::at_rest(pose(closest - dir * press, dir), t)
+    }
+}
+
+/// An evaluation of a sander contact kept from step to step.
+type Evaluation = fn(&mut SanderContact, &TrueBowl, &ToolState) -> cell::sander::ContactWrench;
+
+/// Steps `evaluate` on one contact of `model` and the stand-alone `evaluate` on
+/// another side by side, 0.5 ms apart, with the tool at `tool_at(bowl, t)` on the
+/// seeded true bowl, asserting the same wrench and pad states bit for bit at every
+/// step; returns the steps in contact.
+fn matches_stand_alone(
+    model: SanderModel,
+    evaluate: Evaluation,
+    seed: u64,
+    steps: usize,
+    tool_at: impl Fn(&TrueBowl, f64) -> ToolState,
+) -> usize {
+    let bowl = test_bowl(seed);
+    let mut kept = SanderContact::new(model).unwrap();
+    let mut fresh = SanderContact::new(model).unwrap();
     let mut touching = 0;
     for k in 0..steps {
         let tool = tool_at(&bowl, k as f64 * 5e-4);
-        let c = *coherent.evaluate_coherent(&bowl, &tool);
+        let c = evaluate(&mut kept, &bowl, &tool);
         let f = *fresh.evaluate(&bowl, &tool);
         assert_eq!(c, f, "step {k}");
-        assert_eq!(coherent.points(), fresh.points(), "step {k}");
+        assert_eq!(kept.points(), fresh.points(), "step {k}");
         touching += usize::from(f.normal_force > 0.0);
     }
     touching
 }
 
+/// [`matches_stand_alone`] for `evaluate_coherent` on the default sander.
+fn coherent_matches_stand_alone(
+    seed: u64,
+    steps: usize,
+    tool_at: impl Fn(&TrueBowl, f64) -> ToolState,
+) -> usize {
+    let coherent: Evaluation = |c, bowl, tool| *c.evaluate_coherent(bowl, tool);
+    matches_stand_alone(SanderModel::default(), coherent, seed, steps, tool_at)
+}
+
 /// `evaluate_coherent` (which skips pad samples whose proven clearance still holds)
 /// gives bit-for-bit the wrench and pad states of the stand-alone `evaluate`, step by
 /// step along a pass that approaches the wall at the thesis's 30° and slides down it
-/// with the orbit running: skipping never drops a sample that would touch.
+/// with the orbit running ([`down_the_wall`]): skipping never drops a sample that
+/// would touch.
 #[test]
 fn coherent_evaluation_equals_the_stand_alone_one() {
-    let touching = coherent_matches_stand_alone(3, 4000, |bowl, t| {
-        // Down the wall from z = 90 to 30 mm at 30 mm/s, the pad approaching from 40 mm
-        // off the surface to 0.6 mm into it over the first 0.9 s, its tilt rocking
-        // between 15° and 45° so the far side's samples come and go.
-        let z = 90.0 - 30.0 * t;
-        let (closest, normal) = to_world(bowl, &bowl.closest_point(&Point3::new(140.0, 0.0, z)));
-        let tilt_deg = 30.0 + 15.0 * (std::f64::consts::TAU * 0.7 * t).sin();
-        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
-        let dir = tilt * -normal;
-        let press = (40.0 - 45.0 * t).max(-0.6);
-        ToolState {
-            linear_velocity: Vector3::new(0.0, 0.0, -30.0),
-            ..ToolState::at_rest(pose(closest - dir * press, dir), t)
-        }
-    });
+    let touching = coherent_matches_stand_alone(3, 4000, down_the_wall);
     assert!(
         touching > 2000,
         "the pass must be in contact most of the time"
@@ -561,36 +585,20 @@ fn coherent_evaluation_equals_the_stand_alone_one_when_the_pad_leaves() {
 }
 
 /// Property: `evaluate_tracking` (pad samples queried through their surface patches)
-/// agrees with the stand-alone `evaluate` along the pass down the wall of
-/// [`coherent_evaluation_equals_the_stand_alone_one`], rocking tilt and orbit running:
+/// agrees with the stand-alone `evaluate` along the pass [`down_the_wall`], rocking
+/// tilt and orbit running:
 /// at every step pressed by more than 1 N the normal force within 0.5 % and the
 /// force vector within 0.5 % of its size (0.09 % and 0.14 % seen), and over the pass
 /// the mean normal force within 0.01 % (0.002 % seen); both touch on the same steps.
 #[test]
 fn tracking_evaluation_agrees_with_the_stand_alone_one() {
-    let bowl = TrueBowl::generate(
-        BowlDimensions::NOMINAL,
-        Pose::translation(500.0, 0.0, 0.0),
-        &TrueBowlVariation::default(),
-        3,
-    )
-    .unwrap();
+    let bowl = test_bowl(3);
     let mut tracking = SanderContact::new(SanderModel::default()).unwrap();
     let mut fresh = SanderContact::new(SanderModel::default()).unwrap();
     let (mut worst_normal, mut worst_force) = (0.0f64, 0.0f64);
     let (mut sum_tracking, mut sum_fresh, mut pressed) = (0.0, 0.0, 0);
     for k in 0..4000 {
-        let t = k as f64 * 5e-4;
-        let z = 90.0 - 30.0 * t;
-        let (closest, normal) = to_world(&bowl, &bowl.closest_point(&Point3::new(140.0, 0.0, z)));
-        let tilt_deg = 30.0 + 15.0 * (std::f64::consts::TAU * 0.7 * t).sin();
-        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
-        let dir = tilt * -normal;
-        let press = (40.0 - 45.0 * t).max(-0.6);
-        let tool = ToolState {
-            linear_velocity: Vector3::new(0.0, 0.0, -30.0),
-            ..ToolState::at_rest(pose(closest - dir * press, dir), t)
-        };
+        let tool = down_the_wall(&bowl, k as f64 * 5e-4);
         let a = *tracking.evaluate_tracking(&bowl, &tool);
         let b = *fresh.evaluate(&bowl, &tool);
         assert_eq!(a.normal_force > 0.0, b.normal_force > 0.0, "step {k}");
@@ -621,34 +629,20 @@ fn tracking_evaluation_agrees_with_the_stand_alone_one() {
 /// stand-alone `evaluate`, bit for bit, along a pass pressed into the wall.
 #[test]
 fn tracking_a_spinning_pad_is_the_stand_alone_evaluation() {
-    let bowl = TrueBowl::generate(
-        BowlDimensions::NOMINAL,
-        Pose::translation(500.0, 0.0, 0.0),
-        &TrueBowlVariation::default(),
-        5,
-    )
-    .unwrap();
     let mut model = SanderModel::default();
     model.orbit.pad_spin_ratio = 0.03;
-    let mut tracking = SanderContact::new(model).unwrap();
-    let mut fresh = SanderContact::new(model).unwrap();
-    let mut touching = 0;
-    for k in 0..1000 {
-        let t = k as f64 * 5e-4;
+    let tracking: Evaluation = |c, bowl, tool| *c.evaluate_tracking(bowl, tool);
+    let touching = matches_stand_alone(model, tracking, 5, 1000, |bowl, t| {
         let (closest, normal) = to_world(
-            &bowl,
+            bowl,
             &bowl.closest_point(&Point3::new(140.0, 0.0, 70.0 - 20.0 * t)),
         );
         let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 25f64.to_radians());
         let dir = tilt * -normal;
-        let tool = ToolState {
+        ToolState {
             linear_velocity: Vector3::new(0.0, 0.0, -20.0),
             ..ToolState::at_rest(pose(closest + dir * 0.5, dir), t)
-        };
-        let a = *tracking.evaluate_tracking(&bowl, &tool);
-        let b = *fresh.evaluate(&bowl, &tool);
-        assert_eq!(a, b, "step {k}");
-        touching += usize::from(b.normal_force > 0.0);
-    }
+        }
+    });
     assert!(touching > 900, "{touching}");
 }
