@@ -419,7 +419,7 @@ fn empty_report() -> CheckReport {
 /// chosen so that each part holds about half of the samples the expensive checks
 /// evaluate (Cartesian samples that are not mirrors; the others are limit and rate
 /// checks only, or skipped as holds).
-fn split_for_checks(samples: &[Sample]) -> usize {
+pub(crate) fn split_for_checks(samples: &[Sample]) -> usize {
     let evaluated = |s: &Sample| s.motion == Motion::Cartesian && s.mirror_of.is_none();
     let total = samples.iter().filter(|s| evaluated(s)).count();
     let mut seen = 0;

@@ -44,7 +44,10 @@ pub struct Timeline {
     pub contact_start_s: f64,
     /// Last contact of a single pass, s (45); the centre turn is half-way.
     pub contact_end_s: f64,
-    /// Back at ready after the last contact, s after that contact (8 → 53 s).
+    /// Back at ready after the last contact, s after that contact (8 → 53 s). A single
+    /// radial pass returns by its way there reversed (7 s on the default timeline) and
+    /// holds above the bowl for the rest; a shorter return is planned on its own,
+    /// leaving the bowl faster than the approach came.
     pub return_s: f64,
     /// Hold at ready after returning, s (2 → 55 s).
     pub final_hold_s: f64,

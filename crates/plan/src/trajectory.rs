@@ -7,8 +7,10 @@
 //! acceleration limits) → straight line down to first contact at the inside edge of
 //! the rim at `contact_start_s` [25 s] → along the surface to the centre (half-way,
 //! [35 s]) → the exact time reverse back to the rim at `contact_end_s` [45 s] →
-//! straight line up → joint-space quintic back to ready (`return_s` [8 s] after the
-//! last contact, [53 s]) → hold `final_hold_s` [2 s].
+//! the way there reversed: the straight line up, a hold above the bowl for what the
+//! return time leaves over, the joint move back to ready (`return_s` [8 s] after the
+//! last contact, [53 s]; a return shorter than the way there is built, leaving
+//! faster) → hold `final_hold_s` [2 s].
 //!
 //! Along the surface the planned contact location moves by arc length `s` with
 //! quintic rest-to-rest blends between *stops*: the start, the centre, and every
@@ -40,7 +42,10 @@
 //! (from the first contact), and back to ready (from the last contact sample). For a
 //! single radial pass the last contact sample is the mirror of the first, so the two
 //! outer parts are built beside the contact, on a second thread of rayon's pool where it
-//! has one (`rayon::join`; each part is also checked there, see [`crate::check`]);
+//! has one (`rayon::join`; each part is also checked there, see [`crate::check`], and
+//! that thread then takes half of the contact's checks); the way back is the way
+//! there reversed, copied sample by sample with `mirror_of`, so it is neither solved
+//! nor expensively checked again;
 //! the result is the same bit for bit whichever thread builds what, and as building
 //! the way back after the contact. (Solving the first contact on its own, at exactly
 //! the planned point rather than at the approach's last interpolated one, moved
@@ -1483,11 +1488,30 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
 
     // A single radial pass ends where it began: its last contact sample is the
     // mirror of the first (same pose and joints), so the way back is known before
-    // the contact is planned, and is built beside it with the way to the bowl.
-    // Otherwise it waits for the last contact sample.
+    // the contact is planned, and is built beside it with the way to the bowl: that
+    // way reversed where the return has time for it (`mirrored_return`). Otherwise
+    // it waits for the last contact sample `last` (plan index `at`).
     let single_pass = spiral_turns.is_none() && passes == 1;
+    let way_back = |outbound: &[Sample], last: Sample, at: usize| {
+        let mirrored = single_pass.then(|| {
+            mirrored_return(
+                outbound,
+                (i_leave, i_leave + n_joint),
+                last,
+                at,
+                index(tl.return_s, dt),
+                index(tl.final_hold_s, dt),
+                dt,
+            )
+        });
+        match mirrored.flatten() {
+            Some(samples) => Ok(samples),
+            None => to_ready(last, at).map(|b| b.samples),
+        }
+    };
+    let early_back = single_pass;
     #[cfg(test)]
-    let single_pass = single_pass && !tests::BACK_AFTER_CONTACT.with(|c| c.get());
+    let early_back = early_back && !tests::BACK_AFTER_CONTACT.with(|c| c.get());
     // Failures in time order: on the way to the bowl, at the first contact, in contact.
     let first_contact = match first_contact {
         Ok(s) => s,
@@ -1523,19 +1547,29 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
                 let n = b.samples.len();
                 checked(b.samples, 0..n.saturating_sub(1))
             });
-            let back = single_pass
-                .then(|| to_ready(first_contact, at_expected).map(|b| back_part(b.samples)));
+            // (Without the way to the bowl the plan fails with its error.)
+            let back = match &bowl {
+                Ok((outbound, _)) if early_back => {
+                    Some(way_back(outbound, first_contact, at_expected).map(back_part))
+                }
+                _ => None,
+            };
             (bowl, back)
         },
+        // The contact is most of the work: its checks run in two halves, the
+        // second on the other thread once that has built the way to the bowl.
         || {
             in_contact(&mut pass, first_contact).map(|b| {
-                let n = b.samples.len();
-                checked(b.samples, 1..n.saturating_sub(1))
+                let n = b.samples.len().saturating_sub(1);
+                let mid = (1 + check::split_for_checks(&b.samples[1.min(n)..n])).min(n);
+                let (early, late) =
+                    rayon::join(|| check(&b.samples, 1..mid), || check(&b.samples, mid..n));
+                (b.samples, [early, late])
             })
         },
     );
     let (mut samples, bowl_check) = to_bowl?;
-    let (contact, contact_check) = in_contact?;
+    let (contact, [contact_early, contact_late]) = in_contact?;
     let at = samples.len() + contact.len() - 1;
     let last = *contact.last().expect("starts with the first contact");
     let (back, back_check) = match early_return {
@@ -1552,21 +1586,87 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
         Some(Err(e)) if at == at_expected => return Err(e),
         // A failure whose time moved with the contact's end, or more than one pass:
         // built where the contact ends.
-        _ => back_part(to_ready(last, at)?.samples),
+        _ => back_part(way_back(&samples, last, at)?),
     };
     samples.extend_from_slice(&contact);
     samples.extend_from_slice(&back[1..]);
     let first_edge = check(&samples, i_contact.saturating_sub(1)..i_contact + 1);
     // (A contact of one sample is the first contact, already at the first edge.)
     let last_edge = check(&samples, at.max(i_contact + 1)..at + 1);
-    let report = check::merge_parts([bowl_check, first_edge, contact_check, last_edge, back_check])
-        .map_err(|e| with_sigma(e, &arm, &samples))?;
+    let report = check::merge_parts([
+        bowl_check,
+        first_edge,
+        contact_early,
+        contact_late,
+        last_edge,
+        back_check,
+    ])
+    .map_err(|e| with_sigma(e, &arm, &samples))?;
     Ok(Plan {
         samples,
         sample_period_s: dt,
         stance: stance_label,
         report,
     })
+}
+
+/// The way back to ready of a single radial pass as the time reverse of the way to
+/// the bowl: from `last` (the last contact sample at plan index `at`, with the first
+/// contact's pose and joints) the approach backwards, a hold at the pre-approach pose
+/// for what the return time `i_ready` (samples) leaves over, the joint move backwards
+/// to ready (its last sample carries [`Event::ReadyReached`]) and `final_hold`
+/// samples there. `outbound` is the plan from index 0 up to the first contact
+/// (exclusive), holding at ready up to `i_leave` (the [`Event::LeaveReady`] sample)
+/// and reaching the pre-approach pose at `i_pre`, where the approach starts. `None`
+/// when the return is shorter than the way there (it is then built, faster than the
+/// approach).
+///
+/// Every reversed sample carries `mirror_of`, so the checks reuse the outbound
+/// results, and none is solved again: the return costs copies where building it
+/// solved one IK or forward kinematics per sample.
+fn mirrored_return(
+    outbound: &[Sample],
+    (i_leave, i_pre): (usize, usize),
+    last: Sample,
+    at: usize,
+    i_ready: usize,
+    final_hold: usize,
+    dt: f64,
+) -> Option<Vec<Sample>> {
+    let pause = i_ready.checked_sub(outbound.len() - i_leave)?;
+    let mut out = Vec::with_capacity(i_ready + final_hold + 1);
+    out.push(last);
+    let push = |out: &mut Vec<Sample>, mut s: Sample, k: Option<usize>| {
+        s.time_s = (at + out.len()) as f64 * dt;
+        s.mirror_of = k;
+        s.event = None;
+        out.push(s);
+    };
+    for k in (i_pre..outbound.len()).rev() {
+        push(&mut out, outbound[k], Some(k));
+    }
+    let held = Sample {
+        motion: Motion::Hold,
+        ..outbound[i_pre]
+    };
+    for _ in 0..pause {
+        push(&mut out, held, None);
+    }
+    for k in (i_leave..i_pre).rev() {
+        push(&mut out, outbound[k], Some(k));
+    }
+    let ready = out.len() - 1;
+    out[ready].event = Some(Event::ReadyReached);
+    let rest = Sample {
+        motion: Motion::Hold,
+        mirror_of: None,
+        event: None,
+        ..out[ready]
+    };
+    for _ in 0..final_hold {
+        push(&mut out, rest, None);
+    }
+    Some(out)
 }
 
 /// Adds σ_min at the failing sample (or the one before an IK failure) to a check failure.

@@ -412,6 +412,60 @@ fn bad_input_gets_a_clear_error() {
     assert!(m.contains("plan length") && m.contains("5000000"), "{m}");
 }
 
+/// Property: the way back of a single pass is the way there reversed: every sample
+/// from the last contact to ready has the pose and joints of the outbound sample it
+/// names (mirrored in time about the contact), but for the hold above the bowl that
+/// takes up the return's spare time; a return shorter than the way there is built
+/// instead and still reaches ready on time.
+#[test]
+fn the_way_back_is_the_way_there_reversed() {
+    let p = default_plan();
+    let index = |e| {
+        p.samples
+            .iter()
+            .position(|s| s.event == Some(e))
+            .expect("the event is planned")
+    };
+    let (leave, first, last, ready) = (
+        index(Event::LeaveReady),
+        index(Event::ContactStart),
+        index(Event::ContactEnd),
+        index(Event::ReadyReached),
+    );
+    let mut held = 0;
+    let mut expected = first;
+    for s in &p.samples[last + 1..=ready] {
+        match s.mirror_of {
+            Some(m) => {
+                expected -= 1;
+                assert_eq!(m, expected, "t {}", s.time_s);
+                let o = &p.samples[m];
+                assert_eq!((s.sp_mm, s.yaw_pitch_roll), (o.sp_mm, o.yaw_pitch_roll));
+                assert_eq!(s.joints_rad, o.joints_rad);
+                assert!(!s.expected_contact);
+            }
+            None => {
+                held += 1;
+                assert_eq!(s.joints_rad, p.samples[expected].joints_rad);
+            }
+        }
+    }
+    assert_eq!(expected, leave);
+    // 8 s of return against 7 s from leaving ready to the first contact.
+    assert_eq!(held, 500);
+    let mut req = PlanRequest::default();
+    req.timeline.return_s = 6.5;
+    let short = plan(&Cell::default(), &req).unwrap();
+    assert!(
+        short
+            .samples
+            .iter()
+            .all(|s| s.time_s <= 45.0 || s.mirror_of.is_none())
+    );
+    let t = short.event_time(Event::ReadyReached).unwrap();
+    assert!((t - 51.5).abs() < 1e-9, "{t}");
+}
+
 /// Property: a plan written to CSV and parsed back gives the same samples.
 #[test]
 fn csv_round_trip_gives_the_same_samples() {
