@@ -1,5 +1,34 @@
 //! `bowlsand`: the command-line program. Thin: parse, call the libraries, print.
 
+/// `println!` for the commands' reports. A reader that went away (`bowlsand plan |
+/// head`) is not an error of the command, which goes on to write its files (std's
+/// `println!` would panic there, before the files); any other failure to write to
+/// stdout is said once per line on stderr.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let mut out = std::io::stdout().lock();
+        if let Err(e) = writeln!(out, $($arg)*) {
+            if e.kind() != std::io::ErrorKind::BrokenPipe {
+                eprintln!("bowlsand: writing to stdout: {e}");
+            }
+        }
+    }};
+}
+
+/// `print!` as [`outln!`] is `println!`.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let mut out = std::io::stdout().lock();
+        if let Err(e) = write!(out, $($arg)*) {
+            if e.kind() != std::io::ErrorKind::BrokenPipe {
+                eprintln!("bowlsand: writing to stdout: {e}");
+            }
+        }
+    }};
+}
+
 mod dyn_cmd;
 mod io;
 mod kin;

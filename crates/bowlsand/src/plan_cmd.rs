@@ -130,7 +130,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<i32> {
         "wrist pitch",
         "tool roll",
     ];
-    println!(
+    outln!(
         "trajectory {} · θ = {}° · {:?} orientation · {} mounting · {} · stance {}",
         args.trajectory,
         args.angle,
@@ -139,35 +139,36 @@ pub fn run(args: PlanArgs) -> anyhow::Result<i32> {
         cell.tool.name,
         p.stance
     );
-    println!(
+    outln!(
         "duration            {:.3} s ({} samples at {} Hz)",
         s.duration_s,
         p.samples.len(),
         (1.0 / p.sample_period_s).round()
     );
     match s.contact_window_s {
-        Some((a, b)) => println!("contact window      {a:.3} – {b:.3} s"),
-        None => println!("contact window      none"),
+        Some((a, b)) => outln!("contact window      {a:.3} – {b:.3} s"),
+        None => outln!("contact window      none"),
     }
-    println!(
+    outln!(
         "path in contact     {:.1} mm on the surface, {:.1} mm of S_p",
-        s.contact_path_mm, s.sp_path_mm
+        s.contact_path_mm,
+        s.sp_path_mm
     );
     let (v, j, t) = r.peak_joint_speed;
-    println!(
+    outln!(
         "peak joint speed    {v:.4} rad/s, joint {} ({}), t = {t:.3} s (limit {})",
         j + 1,
         names[j],
         req.limits.joint_speed_rad_s
     );
     let (m, j, t) = r.closest_joint_limit;
-    println!(
+    outln!(
         "closest joint limit {m:.4} rad, joint {} ({}), t = {t:.3} s",
         j + 1,
         names[j]
     );
     let (sg, t) = r.closest_singularity;
-    println!(
+    outln!(
         "closest singularity σ_min {sg:.4} at t = {t:.3} s (certified ≥ {:.4} on every Cartesian sample)",
         r.singularity_lower_bound
     );
@@ -179,12 +180,12 @@ pub fn run(args: PlanArgs) -> anyhow::Result<i32> {
             .map(|x| format!("{:.3}", x.time_s))
             .collect();
         if !times.is_empty() {
-            println!("  {:<14} {}", e.name(), times.join(", "));
+            outln!("  {:<14} {}", e.name(), times.join(", "));
         }
     }
     if let Some(path) = &args.out {
         std::fs::write(path, p.to_csv()).with_context(|| format!("writing {}", path.display()))?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     Ok(0)
 }

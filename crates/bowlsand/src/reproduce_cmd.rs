@@ -75,14 +75,14 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<i32> {
     )?;
     eprintln!();
     let findings = lab::findings::check(&results);
-    print!("{}", tables_text(&results));
-    println!();
+    out!("{}", tables_text(&results));
+    outln!();
     for l in agreement_lines(&results) {
-        println!("{l}");
+        outln!("{l}");
     }
-    println!();
+    outln!();
     for f in &findings {
-        println!("{}", f.line());
+        outln!("{}", f.line());
     }
     let figure = lab::plots::tuned_figure(&results, &dir)?;
     let name = figure
@@ -92,7 +92,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<i32> {
     let report = dir.join("reproduction.md");
     std::fs::write(&report, markdown(&results, &findings, name.as_deref()))
         .with_context(|| format!("writing {}", report.display()))?;
-    println!(
+    outln!(
         "\n{} rows in {:.1} s on {jobs} thread(s); report in {}",
         results.len(),
         started.elapsed().as_secs_f64(),
@@ -128,8 +128,8 @@ pub fn calibrate(args: CalibrateArgs) -> anyhow::Result<i32> {
     let text = lab::calibrate::calibration_toml(&c);
     std::fs::write(&args.write, &text)
         .with_context(|| format!("writing {}", args.write.display()))?;
-    print!("{text}");
-    println!(
+    out!("{text}");
+    outln!(
         "
 wrote {} in {:.0} s; rebuild to make it the default",
         args.write.display(),

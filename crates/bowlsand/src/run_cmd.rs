@@ -98,21 +98,21 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
     }
     let wall = started.elapsed().as_secs_f64();
     let r = &written.record;
-    println!("{} — {}", scenario.name, scenario.description);
-    print!("{}", lab::report::rmse_table(&scenario, &r.metrics));
+    outln!("{} — {}", scenario.name, scenario.description);
+    out!("{}", lab::report::rmse_table(&scenario, &r.metrics));
     for line in lab::report::summary_lines(r) {
-        println!("{line}");
+        outln!("{line}");
     }
-    println!(
+    outln!(
         "simulated {:.1} s in {:.2} s (loop {:.2} s, {:.0}× real time)",
         r.sim_time_s,
         wall,
         r.wall_s,
         r.sim_time_s / wall.max(1e-9)
     );
-    println!("wrote {} files to {}:", written.files.len(), dir.display());
+    outln!("wrote {} files to {}:", written.files.len(), dir.display());
     for f in &written.files {
-        println!("  {}", f.display());
+        outln!("  {}", f.display());
     }
     Ok(if r.stop.is_some() { 1 } else { 0 })
 }
@@ -122,7 +122,7 @@ pub fn scenario(command: &ScenarioCommand) -> anyhow::Result<i32> {
     match command {
         ScenarioCommand::Show { name } => match Scenario::built_in(name) {
             Ok(s) => {
-                print!("{}", s.to_toml());
+                out!("{}", s.to_toml());
                 Ok(0)
             }
             Err(e) => {

@@ -49,9 +49,9 @@ pub fn run(cmd: &SensorCommand) -> anyhow::Result<i32> {
             let points =
                 calibration::parse_csv(&text).with_context(|| format!("in {}", file.display()))?;
             let fits = calibration::fit_all(&points)?;
-            println!("axis  n   gain    offset   r");
+            outln!("axis  n   gain    offset   r");
             for f in &fits {
-                println!(
+                outln!(
                     "{:<4} {:>2}  {:.3}  {:+.3}  {:.3}    F{} = {:.3}·Fa {} {:.3}",
                     AXIS_NAMES[f.axis],
                     f.count,
@@ -73,23 +73,30 @@ pub fn run(cmd: &SensorCommand) -> anyhow::Result<i32> {
                 .with_context(|| format!("in {}", file.display()))?;
             let est = estimate_tool_gravity(&samples)?;
             let t = est.tool;
-            println!("orientations      {}", samples.len());
-            println!("mass              {:.4} kg", t.mass);
-            println!(
+            outln!("orientations      {}", samples.len());
+            outln!("mass              {:.4} kg", t.mass);
+            outln!(
                 "centre of mass    ({:.2}, {:.2}, {:.2}) mm, sensor frame",
-                t.com.x, t.com.y, t.com.z
+                t.com.x,
+                t.com.y,
+                t.com.z
             );
-            println!(
+            outln!(
                 "force offset      ({:.3}, {:.3}, {:.3}) N",
-                t.force_bias.x, t.force_bias.y, t.force_bias.z
+                t.force_bias.x,
+                t.force_bias.y,
+                t.force_bias.z
             );
-            println!(
+            outln!(
                 "moment offset     ({:.1}, {:.1}, {:.1}) N·mm",
-                t.moment_bias.x, t.moment_bias.y, t.moment_bias.z
+                t.moment_bias.x,
+                t.moment_bias.y,
+                t.moment_bias.z
             );
-            println!(
+            outln!(
                 "residual (RMS)    {:.4} N, {:.2} N·mm",
-                est.force_rms, est.moment_rms
+                est.force_rms,
+                est.moment_rms
             );
             Ok(0)
         }

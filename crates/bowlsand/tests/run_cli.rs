@@ -159,3 +159,26 @@ fn reproduce_prints_thesis_beside_simulated_and_checks_the_findings() {
     assert!(stderr.contains("no Table 9.9"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Property: a reader that went away (`bowlsand plan | head`) costs no result: with
+/// stdout a pipe whose reading end is already closed, `plan` still writes its CSV and
+/// exits 0, without a panic (std's `println!` panicked there, before the file).
+#[test]
+fn a_closed_stdout_loses_no_result() {
+    let dir = std::env::temp_dir().join(format!("bowlsand-closed-stdout-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("plan.csv");
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = Command::new(env!("CARGO_BIN_EXE_bowlsand"))
+        .args(["plan", "--out", csv.to_str().unwrap()])
+        .stdout(writer)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 27_502);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
