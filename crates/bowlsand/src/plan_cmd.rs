@@ -54,7 +54,7 @@ pub enum Orientation {
 pub enum MountingArg {
     /// On the table (thesis).
     Upright,
-    /// Hung above the bowl, joint 1 on the bowl axis.
+    /// Hung above the bowl (`plan::Mounting::inverted_over` its axis).
     Inverted,
 }
 
@@ -79,11 +79,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<i32> {
     match args.mounting {
         Some(MountingArg::Upright) => cell.mounting = Mounting::Upright,
         Some(MountingArg::Inverted) if !matches!(cell.mounting, Mounting::Inverted { .. }) => {
-            cell.mounting = Cell::inverted().mounting;
-            if let Mounting::Inverted { base_mm } = &mut cell.mounting {
-                base_mm.x = cell.bowl_x_mm;
-                base_mm.y = cell.bowl_y_mm;
-            }
+            cell.mounting = Mounting::inverted_over(cell.bowl_x_mm, cell.bowl_y_mm);
         }
         _ => {}
     }

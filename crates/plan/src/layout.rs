@@ -64,10 +64,24 @@ pub const DEFAULT_BOWL_Y_MM: f64 = 230.0;
 pub const DEFAULT_CHUCK_HEIGHT_MM: f64 = 140.0;
 /// Wood between the chuck face and the bowl's inside bottom, mm (assumption).
 pub const DEFAULT_BOTTOM_THICKNESS_MM: f64 = 15.0;
-/// Height of the base of an inverted robot above the table, mm: 1350 mm puts the
-/// shoulder 1020 mm up, where the spiral's pre-approach pose is reachable (at 1100 mm
-/// joint 3 cannot fold far enough; found by hand, see the inverted spiral test).
-pub const DEFAULT_INVERTED_BASE_Z_MM: f64 = 1350.0;
+/// Height of the base of an inverted robot above the table, mm (with
+/// [`DEFAULT_INVERTED_BASE_OFFSET_MM`], found by
+/// `cargo run --release -p plan --example inverted_placement_search`).
+pub const DEFAULT_INVERTED_BASE_Z_MM: f64 = 1250.0;
+/// World (x, y) of an inverted robot's base from the bowl axis, mm. With joint 1 on
+/// the bowl axis (at 1100–1450 mm high) no spiral of 0.5 turns or more plans: the
+/// contact near the centre brings the wrist centre onto joint 1's axis (the shoulder
+/// singularity) or past full stretch. 130 mm beyond the axis, 20 mm to the side and
+/// 1250 mm high, a 0.9-turn spiral keeps certified σ_min ≥ 0.069 and every joint
+/// 0.10 rad from its limit, and every neighbour of that placement on a 10 mm grid
+/// plans too (a whole turn is refused there: σ_min 0.035 on its way to the rim).
+pub const DEFAULT_INVERTED_BASE_OFFSET_MM: [f64; 2] = [130.0, -20.0];
+
+/// The default inverted robot's base over a bowl axis at world (x, y), mm (world).
+fn inverted_base_over(bowl_x_mm: f64, bowl_y_mm: f64) -> Vector3<f64> {
+    let [dx, dy] = DEFAULT_INVERTED_BASE_OFFSET_MM;
+    Vector3::new(bowl_x_mm + dx, bowl_y_mm + dy, DEFAULT_INVERTED_BASE_Z_MM)
+}
 
 /// How the robot is mounted.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,6 +105,15 @@ impl Mounting {
                 Translation3::from(*base_mm),
                 UnitQuaternion::from_euler_angles(PI, 0.0, 0.0),
             ),
+        }
+    }
+
+    /// The default inverted mounting over a bowl whose axis is at world (x, y), mm:
+    /// the base [`DEFAULT_INVERTED_BASE_OFFSET_MM`] from the axis,
+    /// [`DEFAULT_INVERTED_BASE_Z_MM`] above the table.
+    pub fn inverted_over(bowl_x_mm: f64, bowl_y_mm: f64) -> Mounting {
+        Mounting::Inverted {
+            base_mm: inverted_base_over(bowl_x_mm, bowl_y_mm),
         }
     }
 
@@ -137,13 +160,12 @@ impl Default for Cell {
 }
 
 impl Cell {
-    /// The default cell with the robot hung above the bowl, joint 1 on the bowl axis.
+    /// The default cell with the robot hung above the bowl
+    /// ([`Mounting::inverted_over`] its axis).
     pub fn inverted() -> Cell {
         let c = Cell::default();
         Cell {
-            mounting: Mounting::Inverted {
-                base_mm: Vector3::new(c.bowl_x_mm, c.bowl_y_mm, DEFAULT_INVERTED_BASE_Z_MM),
-            },
+            mounting: Mounting::inverted_over(c.bowl_x_mm, c.bowl_y_mm),
             ..c
         }
     }
@@ -256,13 +278,16 @@ impl Cell {
         let bowl_y_mm = p.bowl_y_mm.unwrap_or(d.bowl_y_mm);
         let mounting = match m.kind.as_deref().unwrap_or("upright") {
             "upright" => Mounting::Upright,
-            "inverted" => Mounting::Inverted {
-                base_mm: Vector3::new(
-                    m.base_x_mm.unwrap_or(bowl_x_mm),
-                    m.base_y_mm.unwrap_or(bowl_y_mm),
-                    m.base_z_mm.unwrap_or(DEFAULT_INVERTED_BASE_Z_MM),
-                ),
-            },
+            "inverted" => {
+                let base = inverted_base_over(bowl_x_mm, bowl_y_mm);
+                Mounting::Inverted {
+                    base_mm: Vector3::new(
+                        m.base_x_mm.unwrap_or(base.x),
+                        m.base_y_mm.unwrap_or(base.y),
+                        m.base_z_mm.unwrap_or(base.z),
+                    ),
+                }
+            }
             other => {
                 return Err(PlanError::CellFile(format!(
                     "key `mounting.kind` (line {}) = \"{other}\": must be \"upright\" or \"inverted\"",

@@ -1423,9 +1423,15 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
         );
         b.samples.push(last);
         let i_ready = index(tl.return_s, dt);
+        // The spiral ends at the centre, deep in the bowl: it leaves straight up to a
+        // pad radius above the pre-approach height over the rim (at least
+        // `approach_height_mm`), so the joint move back to ready swings the tilted pad
+        // over the rim, not through the wall.
         let (leave_to, leave_yaw) = if spiral_turns.is_some() {
+            let z = (pre_sp.z + cell.tool.contact_radius_mm())
+                .max(last.sp_mm.z + tl.approach_height_mm);
             (
-                last.sp_mm + Vector3::new(0.0, 0.0, tl.approach_height_mm),
+                Vector3::new(last.sp_mm.x, last.sp_mm.y, z),
                 last.yaw_pitch_roll[0],
             )
         } else {
@@ -1460,7 +1466,7 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
         let depart_len = if trajectory1 {
             arc.length_mm()
         } else {
-            tl.approach_height_mm
+            (leave_to - last.sp_mm).norm()
         };
         let depart_min = quintic_duration(depart_len, LINE_SPEED_MM_S, LINE_ACCELERATION_MM_S2, dt);
         if (n_depart as f64) * dt < depart_min - 1e-9 {

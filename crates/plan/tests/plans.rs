@@ -500,17 +500,13 @@ fn btu_plans_with_the_ball_on_the_surface() {
     let _ = FRAC_PI_2;
 }
 
-/// Property: hung above the bowl (base 1350 mm above the table, joint 1 on the bowl
-/// axis) the A465 follows a spiral of 0.9 turns from the rim to the centre with no
-/// wrist singularity (joint 1 turns with the azimuth instead of the wrist); more than
-/// about 0.95 turns cannot fit joint 1's ±3.0 rad.
+/// Property: hung above the bowl (the default inverted base, 130 mm beyond the bowl
+/// axis and 1250 mm up) the A465 follows a spiral of 0.9 turns from the rim to the
+/// centre with no singularity (joint 1 turns with the azimuth instead of the wrist);
+/// a spiral of 4 turns is refused there, with the check, time and pose named.
 #[test]
-#[ignore = "known: refused at azimuth 109° by the shoulder singularity (σ_min 0.0399 < 0.04, joint 5 at 1.03 rad): the wrist centre passes near the joint-1 axis as the contact nears the centre"]
 fn spiral_on_the_inverted_arm_plans() {
-    let mut cell = Cell::inverted();
-    if let plan::Mounting::Inverted { base_mm } = &mut cell.mounting {
-        base_mm.z = 1350.0;
-    }
+    let cell = Cell::inverted();
     let mut req = PlanRequest {
         kind: TrajectoryKind::Spiral { turns: 0.9 },
         ..PlanRequest::default()
@@ -532,5 +528,6 @@ fn spiral_on_the_inverted_arm_plans() {
         ..req
     };
     let e = plan(&cell, &req4).unwrap_err();
-    assert!(e.to_string().contains("joint 1"), "{e}");
+    assert!(e.check().is_some(), "{e}");
+    assert!(e.to_string().contains("check failed at t = "), "{e}");
 }
