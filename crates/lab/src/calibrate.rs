@@ -52,9 +52,9 @@ pub struct Parameter {
 pub static PARAMETERS: &[Parameter] = &[
     Parameter {
         key: "cell.motor_back_emf_v_s_per_rad",
-        candidates: &[0.005, 0.01, 0.02, 0.05, 0.1],
-        plausible: (0.005, 0.2),
-        why: "Eq. 3.1's V is the voltage applied to the motor: behind a voltage-mode amplifier a DC servo motor's back-EMF constant, 2-20 V per 1000 rpm (0.02-0.2 V·s/rad) for small servo motors, damps it by K·K_e. 0 (a current-mode amplifier, no such damping) is not plausible here: with it the simulated arm limit-cycles in free air, ±1.2 mm in x through Table 5.4's no-bowl row, where the real arm's whole E_p^x is 0.9 mm; from 0.005 up it runs smooth. Before the torque gain, whose stable range it sets",
+        candidates: &[0.005, 0.01, 0.02, 0.03],
+        plausible: (0.005, 0.032),
+        why: "Eq. 3.1's V is the voltage applied to the motor: behind a voltage-mode amplifier a DC servo motor's back-EMF constant, 2-20 V per 1000 rpm (0.02-0.2 V·s/rad) for small servo motors, damps it by K·K_e; read in command volts it is that over the amplifier's voltage gain (1 to about 4, hence 0.005). Above 0.032 the ±10 V command could not turn a 100:1 joint at the A465's rated 3.14 rad/s (314 rad/s at the motor) even unloaded, so more damping is not plausible, however well it would steady the force loops. 0 (a current-mode amplifier, no such damping) is not plausible here either: with it the simulated arm limit-cycles in free air, ±1.2 mm in x through Table 5.4's no-bowl row, where the real arm's whole E_p^x is 0.9 mm; from 0.005 up it runs smooth. Before the torque gain, whose stable range it sets",
     },
     Parameter {
         key: "cell.torque_per_volt_scale",
