@@ -1190,11 +1190,13 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
     if n_approach < 1 || (n_approach as f64) * dt < line_min_s - 1e-9 {
         return Err(PlanError::Timeline(format!(
             "the joint move from ready to the pre-approach pose takes {joint_move_s:.3} s at {} rad/s and the approach {line_min_s:.3} s, \
-             but leave ready ({} s) to first contact ({} s) leaves only {:.3} s",
+             but leave ready ({} s) to first contact ({} s) leaves only {:.3} s (leave ready at {:.2} s at the latest)",
             lim.joint_speed_rad_s,
             tl.leave_ready_s,
             tl.contact_start_s,
-            tl.contact_start_s - tl.leave_ready_s
+            tl.contact_start_s - tl.leave_ready_s,
+            // Down to the 10 ms below, and a sample more for the rounding to samples.
+            ((tl.contact_start_s - joint_move_s - line_min_s - dt) * 100.0).floor() / 100.0
         )));
     }
     let n_approach = n_approach as usize;
@@ -1471,8 +1473,10 @@ pub fn plan(cell: &Cell, request: &PlanRequest) -> Result<Plan, PlanError> {
         let depart_min = quintic_duration(depart_len, LINE_SPEED_MM_S, LINE_ACCELERATION_MM_S2, dt);
         if (n_depart as f64) * dt < depart_min - 1e-9 {
             return Err(PlanError::Timeline(format!(
-                "leaving the bowl ({depart_min:.3} s) and the joint move back to ready ({back_s:.3} s) do not fit in the return time of {} s",
-                tl.return_s
+                "leaving the bowl ({depart_min:.3} s) and the joint move back to ready ({back_s:.3} s) do not fit in the return time of {} s (it needs {:.2} s at least)",
+                tl.return_s,
+                // Up to the 10 ms above, and a sample more for the rounding to samples.
+                ((depart_min + back_s + dt) * 100.0).ceil() / 100.0
             )));
         }
         if trajectory1 {

@@ -466,6 +466,30 @@ fn the_way_back_is_the_way_there_reversed() {
     assert!((t - 51.5).abs() < 1e-9, "{t}");
 }
 
+/// Property: a timeline that cannot hold the motion names the time that would (the
+/// latest time to leave ready, the least return time), and that time does.
+#[test]
+fn a_timeline_refusal_names_a_time_that_fits() {
+    let number_after = |m: &str, key: &str| -> f64 {
+        let rest = &m[m.find(key).unwrap_or_else(|| panic!("{key:?} in {m}")) + key.len()..];
+        let end = rest.find(' ').unwrap_or(rest.len());
+        rest[..end].parse().unwrap_or_else(|e| panic!("{e}: {m}"))
+    };
+    let cell = Cell::default();
+    let mut late = PlanRequest::default();
+    late.timeline.leave_ready_s = 22.0;
+    let m = plan(&cell, &late).unwrap_err().to_string();
+    late.timeline.leave_ready_s = number_after(&m, "leave ready at ");
+    assert!(late.timeline.leave_ready_s < 22.0, "{m}");
+    plan(&cell, &late).unwrap_or_else(|e| panic!("{m} → {e}"));
+    let mut short = PlanRequest::default();
+    short.timeline.return_s = 3.0;
+    let m = plan(&cell, &short).unwrap_err().to_string();
+    short.timeline.return_s = number_after(&m, "it needs ");
+    assert!(short.timeline.return_s > 3.0, "{m}");
+    plan(&cell, &short).unwrap_or_else(|e| panic!("{m} → {e}"));
+}
+
 /// Property: a plan written to CSV and parsed back gives the same samples.
 #[test]
 fn csv_round_trip_gives_the_same_samples() {
