@@ -85,8 +85,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
     let written = match run_into(&scenario, &dir, outputs, &mut progress) {
         Ok(w) => w,
         Err(
-            e
-            @ (lab::LabError::Scenario(_) | lab::LabError::Plan(_) | lab::LabError::Timing { .. }),
+            e @ (lab::LabError::Scenario(_)
+            | lab::LabError::Plan(_)
+            | lab::LabError::Timing { .. }
+            | lab::LabError::DerivativeFilter { .. }),
         ) => {
             eprintln!("error: {e}");
             return Ok(2);

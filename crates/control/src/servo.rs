@@ -67,14 +67,21 @@ pub struct JointPdGains {
     pub derivative_filter_hz: f64,
 }
 
+/// The derivative filter's default cut-off, Hz: the thesis does not give it; 20 Hz
+/// is near Simulink's PID default (filter coefficient N = 100 rad/s, 16 Hz) and keeps
+/// encoder quantisation out of the volts (module docs). It lags the damping of the
+/// wrist's servo mode near 23 Hz.
+pub const DEFAULT_DERIVATIVE_FILTER_HZ: f64 = 20.0;
+
 impl JointPdGains {
-    /// The same `KP_p` (V/deg) and `KD_p` (V·s/deg) on every joint, as the thesis ran.
+    /// The same `KP_p` (V/deg) and `KD_p` (V·s/deg) on every joint, as the thesis ran,
+    /// the derivative filtered at [`DEFAULT_DERIVATIVE_FILTER_HZ`].
     pub fn uniform(kp_p: f64, kd_p: f64) -> Self {
         Self {
             kp_p: [kp_p; JOINT_COUNT],
             kd_p: [kd_p; JOINT_COUNT],
             derivative_on: DerivativeOn::Error,
-            derivative_filter_hz: 20.0,
+            derivative_filter_hz: DEFAULT_DERIVATIVE_FILTER_HZ,
         }
     }
 }

@@ -34,6 +34,17 @@ pub enum LabError {
         /// Physics step, s.
         step_s: f64,
     },
+    /// The joint PD's derivative filter is not below the control rate's Nyquist
+    /// frequency.
+    #[error(
+        "controller.kd_filter_hz = {filter_hz} Hz is not below the Nyquist frequency 1/(2·controller.period_s) = {nyquist_hz} Hz"
+    )]
+    DerivativeFilter {
+        /// The cut-off asked for, Hz.
+        filter_hz: f64,
+        /// Half the control rate, Hz.
+        nyquist_hz: f64,
+    },
     /// A row of the thesis reproduction could not be run.
     #[error("{row}: {reason}")]
     Reproduction {

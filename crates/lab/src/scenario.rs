@@ -169,6 +169,9 @@ pub struct ControllerSpec {
     pub kp_p: f64,
     /// KD_p, V·s/deg.
     pub kd_p: f64,
+    /// Cut-off of the low-pass on the joint PD's derivative, Hz (below the control
+    /// rate's Nyquist frequency).
+    pub kd_filter_hz: f64,
     /// When the force loop acts.
     pub activation: Activation,
     /// Contact threshold on |f|, N.
@@ -333,6 +336,7 @@ impl Scenario {
                 k_t: 0.25,
                 kp_p: 7.5,
                 kd_p: 0.02,
+                kd_filter_hz: control::servo::DEFAULT_DERIVATIVE_FILTER_HZ,
                 activation: Activation::FromStart,
                 contact_threshold_n: 2.0,
                 compensation: Compensation::Model,
@@ -864,6 +868,13 @@ pub static KEYS: &[KeySpec] = &[
         kind: num(0.0, 10.0, "V·s/deg"),
         get: |s| Value::Number(s.controller.kd_p),
         set: |s, v| s.controller.kd_p = v.number(),
+    },
+    KeySpec {
+        key: "controller.kd_filter_hz",
+        doc: "cut-off of the low-pass on the joint PD's derivative, Hz (the thesis does not give it; 20 is near Simulink's PID default, N = 100 rad/s); below 1/(2·period_s)",
+        kind: num(0.1, 1000.0, "Hz"),
+        get: |s| Value::Number(s.controller.kd_filter_hz),
+        set: |s, v| s.controller.kd_filter_hz = v.number(),
     },
     KeySpec {
         key: "controller.activation",

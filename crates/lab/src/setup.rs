@@ -111,7 +111,10 @@ pub fn settings_of(s: &Scenario, tool: &ToolConfig) -> ControllerSettings {
     settings.period_s = c.period_s;
     settings.force_law = [law(c.kp_f_x), law(c.kp_f_z), law(c.kp_f_z)];
     settings.k_t = [c.k_t; 3];
-    settings.joint_pd = JointPdGains::uniform(c.kp_p, c.kd_p);
+    settings.joint_pd = JointPdGains {
+        derivative_filter_hz: c.kd_filter_hz,
+        ..JointPdGains::uniform(c.kp_p, c.kd_p)
+    };
     settings.setpoint = setpoint_of(s);
     settings.activation = match c.activation {
         Activation::FromStart => ForceLoopActivation::FromStart,
@@ -305,6 +308,13 @@ pub fn setup(s: &Scenario) -> Result<RunSetup, LabError> {
         return Err(LabError::Timing {
             period_s: period,
             step_s: s.physics_step_s,
+        });
+    }
+    let nyquist_hz = 0.5 / period;
+    if s.controller.kd_filter_hz >= nyquist_hz {
+        return Err(LabError::DerivativeFilter {
+            filter_hz: s.controller.kd_filter_hz,
+            nyquist_hz,
         });
     }
     let cell = cell_of(s).validated()?;
