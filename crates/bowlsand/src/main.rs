@@ -1,14 +1,13 @@
 //! `bowlsand`: the command-line program. Thin: parse, call the libraries, print.
 
-/// `println!` for the commands' reports. A reader that went away (`bowlsand plan |
+/// `print!` for the commands' reports. A reader that went away (`bowlsand plan |
 /// head`) is not an error of the command, which goes on to write its files (std's
-/// `println!` would panic there, before the files); any other failure to write to
-/// stdout is said once per line on stderr.
-macro_rules! outln {
+/// `print!` would panic there, before the files); any other failure to write to
+/// stdout is said on stderr.
+macro_rules! out {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        let mut out = std::io::stdout().lock();
-        if let Err(e) = writeln!(out, $($arg)*) {
+        if let Err(e) = write!(std::io::stdout().lock(), $($arg)*) {
             if e.kind() != std::io::ErrorKind::BrokenPipe {
                 eprintln!("bowlsand: writing to stdout: {e}");
             }
@@ -16,17 +15,14 @@ macro_rules! outln {
     }};
 }
 
-/// `print!` as [`outln!`] is `println!`.
-macro_rules! out {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let mut out = std::io::stdout().lock();
-        if let Err(e) = write!(out, $($arg)*) {
-            if e.kind() != std::io::ErrorKind::BrokenPipe {
-                eprintln!("bowlsand: writing to stdout: {e}");
-            }
-        }
-    }};
+/// [`out!`] with a newline, as `println!` is `print!`.
+macro_rules! outln {
+    () => {
+        out!("\n")
+    };
+    ($($arg:tt)*) => {
+        out!("{}\n", format_args!($($arg)*))
+    };
 }
 
 mod dyn_cmd;

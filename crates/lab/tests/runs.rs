@@ -122,23 +122,22 @@ fn a_bad_scenario_is_refused_before_anything_runs() {
     // Protects the boundary: a control period that is not a whole number of physics
     // steps, a derivative filter at the control rate's Nyquist frequency and a flat
     // wider than the rim are refused with the keys named.
-    let mut s = Scenario::default();
-    s.apply_overrides(&["sim.physics_step_s=0.0003"]).unwrap();
-    let e = lab::run(&s, None, &mut |_| {}).unwrap_err().to_string();
+    let refused = |overrides: &[&str]| {
+        let mut s = Scenario::default();
+        s.apply_overrides(overrides).unwrap();
+        lab::run(&s, None, &mut |_| {}).unwrap_err().to_string()
+    };
+    let e = refused(&["sim.physics_step_s=0.0003"]);
     assert!(
         e.contains("controller.period_s") && e.contains("sim.physics_step_s"),
         "{e}"
     );
-    let mut s = Scenario::default();
-    s.apply_overrides(&["controller.kd_filter_hz=250"]).unwrap();
-    let e = lab::run(&s, None, &mut |_| {}).unwrap_err().to_string();
+    let e = refused(&["controller.kd_filter_hz=250"]);
     assert!(
         e.contains("controller.kd_filter_hz = 250") && e.contains("= 250 Hz"),
         "{e}"
     );
-    let mut s = Scenario::default();
-    s.apply_overrides(&["bowl.flat_diameter_mm=400"]).unwrap();
-    let e = lab::run(&s, None, &mut |_| {}).unwrap_err().to_string();
+    let e = refused(&["bowl.flat_diameter_mm=400"]);
     assert!(e.contains("flat"), "{e}");
 }
 

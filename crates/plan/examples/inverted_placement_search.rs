@@ -14,11 +14,9 @@
 
 use plan::{Cell, Mounting, PlanRequest, TrajectoryKind, plan};
 
-/// `a, a + step, …` up to `b` (inclusive, to rounding).
-fn grid(a: f64, b: f64, step: f64) -> Vec<f64> {
-    let n = ((b - a) / step + 1e-9).floor().max(0.0) as usize;
-    (0..=n).map(|i| a + step * i as f64).collect()
-}
+#[path = "support/grid.rs"]
+mod grid;
+use grid::grid;
 
 fn main() {
     let why = std::env::args().any(|a| a == "--why");

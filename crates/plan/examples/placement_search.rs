@@ -23,6 +23,10 @@
 
 use ::plan::{Cell, PlanRequest, Tool, TrajectoryKind, plan};
 
+#[path = "support/grid.rs"]
+mod grid;
+use grid::grid;
+
 /// One thing every placement must plan.
 struct Combination {
     /// Column label.
@@ -129,16 +133,6 @@ fn score(x: f64, y: f64, h: f64, y0: bool) -> (f64, Vec<Margins>) {
         parts.push(p);
     }
     (s, parts)
-}
-
-/// Grid values from `a` to `b` (inclusive) in steps of `d`.
-fn grid(a: f64, b: f64, d: f64) -> Vec<f64> {
-    let n = if d > 0.0 {
-        ((b - a) / d + 1e-9).floor().max(0.0) as usize
-    } else {
-        0
-    };
-    (0..=n).map(|i| a + d * i as f64).collect()
 }
 
 fn main() {
