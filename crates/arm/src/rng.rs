@@ -96,4 +96,25 @@ mod tests {
         assert!(mean.abs() < 0.03, "mean {mean}");
         assert!((var - 1.0).abs() < 0.05, "var {var}");
     }
+
+    /// Property: both deviates of a Box–Muller pair are standard normal and
+    /// uncorrelated (the JR3 model draws its six channels' noise three pairs a sample).
+    #[test]
+    fn pair_deviates_are_independent_standard_normals() {
+        let mut g = SplitMix64::new(11);
+        let n = 20_000;
+        let (mut sa, mut sb, mut saa, mut sbb, mut sab) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for _ in 0..n {
+            let (a, b) = g.normal_pair();
+            (sa, sb) = (sa + a, sb + b);
+            (saa, sbb, sab) = (saa + a * a, sbb + b * b, sab + a * b);
+        }
+        let n = n as f64;
+        for (mean, second) in [(sa / n, saa / n), (sb / n, sbb / n)] {
+            assert!(mean.abs() < 0.03, "mean {mean}");
+            assert!((second - mean * mean - 1.0).abs() < 0.05, "var {second}");
+        }
+        let corr = sab / n - (sa / n) * (sb / n);
+        assert!(corr.abs() < 0.03, "correlation {corr}");
+    }
 }

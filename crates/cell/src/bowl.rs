@@ -216,40 +216,50 @@ pub trait BowlSurface {
     }
 }
 
+/// True when the profile foot of the sample `s` lies within `reach` mm of a junction of
+/// `profile` (the flat's edge, the rim's corner), within `reach` of the bowl's axis on
+/// the wall, or on the rim's pieces: where one sample's normal and curvature cannot
+/// stand for its neighbourhood.
+#[inline]
+pub fn near_junction(profile: &BowlProfile, s: &SurfaceSample, reach: f64) -> bool {
+    let (a, rim, h) = (profile.flat_radius(), profile.rim_radius(), profile.depth());
+    let (r, z) = (s.profile_r, s.profile_z);
+    match s.segment {
+        ProfileSegment::Flat => a - r <= reach,
+        ProfileSegment::Wall => {
+            // Squared distances, not `hypot`: this runs per pad cell per step, and libm's
+            // overflow-safe hypot costs more than the rest of the test.
+            let r2 = reach * reach;
+            let rc2 = s.closest.x * s.closest.x + s.closest.y * s.closest.y;
+            let (da, dr) = ((r - a, z), (rim - r, h - z));
+            rc2 <= r2 || da.0 * da.0 + da.1 * da.1 <= r2 || dr.0 * dr.0 + dr.1 * dr.1 <= r2
+        }
+        ProfileSegment::RimTop | ProfileSegment::OuterWall => true,
+    }
+}
+
 /// The signed distance's Hessian of a surface of revolution with this profile at the
 /// sample `s`, 1/mm: `H = −(κ_m t_m t_mᵀ + κ_h t_h t_hᵀ)` with the meridian curvature
 /// `κ_m` ([`BowlProfile::wall_curvature`]) along `t_m = n × t_h` and the hoop curvature
 /// `κ_h = −n_r/r` along the horizontal tangent `t_h` (both positive where the cavity is
-/// concave; zero on the flat). `None` when the profile foot lies within `reach` mm of
-/// the flat's edge or the rim's corner, or on the rim's pieces.
+/// concave; zero on the flat). `None` [`near_junction`].
 pub fn revolution_hessian(
     profile: &BowlProfile,
     s: &SurfaceSample,
     reach: f64,
 ) -> Option<Matrix3<f64>> {
-    let (a, rim, h) = (profile.flat_radius(), profile.rim_radius(), profile.depth());
-    let (r, z) = (s.profile_r, s.profile_z);
-    match s.segment {
-        ProfileSegment::Flat if a - r > reach => Some(Matrix3::zeros()),
-        ProfileSegment::Wall => {
-            // Squared distances, not `hypot`: this runs per refined pad cell per step,
-            // and libm's overflow-safe hypot costs more than the rest of the Hessian.
-            let r2 = reach * reach;
-            let rc2 = s.closest.x * s.closest.x + s.closest.y * s.closest.y;
-            let (da, dr) = ((r - a, z), (rim - r, h - z));
-            if rc2 <= r2 || da.0 * da.0 + da.1 * da.1 <= r2 || dr.0 * dr.0 + dr.1 * dr.1 <= r2 {
-                return None;
-            }
-            let rc = rc2.sqrt();
-            let irc = 1.0 / rc;
-            let t_h = Vector3::new(-s.closest.y * irc, s.closest.x * irc, 0.0);
-            let t_m = s.normal.cross(&t_h);
-            let n_r = (s.normal.x * s.closest.x + s.normal.y * s.closest.y) * irc;
-            let (k_m, k_h) = (profile.wall_curvature(r, z), -n_r * irc);
-            Some(-(t_m * t_m.transpose() * k_m + t_h * t_h.transpose() * k_h))
-        }
-        _ => None,
+    if near_junction(profile, s, reach) {
+        return None;
     }
+    if s.segment != ProfileSegment::Wall {
+        return Some(Matrix3::zeros());
+    }
+    let irc = 1.0 / (s.closest.x * s.closest.x + s.closest.y * s.closest.y).sqrt();
+    let t_h = Vector3::new(-s.closest.y * irc, s.closest.x * irc, 0.0);
+    let t_m = s.normal.cross(&t_h);
+    let n_r = (s.normal.x * s.closest.x + s.normal.y * s.closest.y) * irc;
+    let (k_m, k_h) = (profile.wall_curvature(s.profile_r, s.profile_z), -n_r * irc);
+    Some(-(t_m * t_m.transpose() * k_m + t_h * t_h.transpose() * k_h))
 }
 
 /// Meridian arc length at a profile point: `r` on the flat, `a + L(t)` on the wall,

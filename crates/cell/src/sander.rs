@@ -15,12 +15,14 @@
 //! ```
 //!
 //! Cells the contact front crosses (partly pressed, or clear of the centre's tangent
-//! plane by less than the surface's concave sag over the cell) are split in 2×2
-//! sub-cells evaluated the same way. Their surface comes from a second-order model
-//! around the cell's exact sample (its distance and normal, and the bowl's
-//! [`BowlSurface::distance_hessian`]: profile curvatures and waviness) rather than from
-//! four more queries; near the profile's junctions (flat edge, rim corner), where the
-//! curvature jumps, they are queried exactly.
+//! plane by less than the surface's concave sag over the cell) can be split in 2×2
+//! sub-cells evaluated the same way ([`FrontRefinement`]; by default only next to the
+//! profile's junctions, where one sample's normal cannot stand for a cell). Their
+//! surface comes from a second-order model around the cell's exact sample (its
+//! distance and normal, and the bowl's [`BowlSurface::distance_hessian`]: profile
+//! curvatures and waviness) rather than from four more queries; near the profile's
+//! junctions (flat edge, rim corner), where the curvature jumps, they are queried
+//! exactly.
 //!
 //! A simulation evaluates the same pad step after step, so a sample keeps what it
 //! learnt ([`SanderContact::evaluate_tracking`]): a proven clearance while it stays out
@@ -52,7 +54,7 @@
 use arm::Pose;
 use nalgebra::{Point3, Vector3};
 
-use crate::bowl::{BowlSurface, QUERY_LANES, SurfacePatch, SurfaceSample};
+use crate::bowl::{BowlSurface, QUERY_LANES, SurfacePatch, SurfaceSample, near_junction};
 use crate::error::{CellError, in_range, non_negative, positive};
 use crate::profile::ProfileSegment;
 
@@ -116,17 +118,19 @@ pub struct PadModel {
     pub rings: usize,
     /// Points in the innermost ring m (ring j has m(2j+1)).
     pub points_in_first_ring: usize,
-    /// Split the cells the contact front crosses into 2×2 sub-cells (one level).
-    pub refine_fronts: bool,
+    /// Which cells the contact front crosses are split into 2×2 sub-cells (one level).
+    pub refine_fronts: FrontRefinement,
 }
 
 impl Default for PadModel {
-    /// The 3M 3" pad. Sampling: 4 rings with 4, 12, 20, 28 cells (64 in all, ≈ 8.4 mm
-    /// apart), fronts refined. On the wall at 10 N with edge contacts of 5–20° tilt the
-    /// force stays within 6 % of a 3456-cell reference over a whole orbit (test
-    /// `partial_contact_and_sampling_convergence`; flat contacts within 1–2 %), at a
-    /// fifth of the 100-cell cost that would bring it to ≈ 4 %. A pad straddling the
-    /// rim's square corner is the weak case (errors up to ≈ 40 %): use ≥ 12 rings there.
+    /// The 3M 3" pad. Sampling: 6 rings with 2, 6, 10, 14, 18, 22 cells (72 in all,
+    /// ≈ 7.9 mm apart), fronts not refined. Tilted 5–20° against the wall at 10 N (edge
+    /// contacts) the force stays within 5.9 % of a 3456-cell reference over a whole
+    /// orbit at seven places, 4.1 % on average (test
+    /// `partial_contact_and_sampling_convergence`); 4 rings of 64 cells with refined
+    /// fronts gave 6.3 % and 4.5 % there at about 1.3 times the cost, 100 cells
+    /// unrefined 4.6 % and 3.5 % at 1.4 times. A pad straddling the rim's square corner
+    /// is the weak case (≈ 30 %): use ≥ 12 rings there.
     fn default() -> Self {
         Self {
             radius: 38.0,
@@ -136,11 +140,27 @@ impl Default for PadModel {
             damping_time: 2.5e-4,
             viscous_friction: 5e-5,
             stiction_velocity: 5.0,
-            rings: 4,
-            points_in_first_ring: 4,
-            refine_fronts: true,
+            rings: 6,
+            points_in_first_ring: 2,
+            refine_fronts: FrontRefinement::AtJunctions,
         }
     }
+}
+
+/// Which pad cells the contact front crosses are split into 2×2 sub-cells.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrontRefinement {
+    /// None: every cell is one sample.
+    Off,
+    /// Those whose sample lies next to a junction of the profile or on the rim
+    /// ([`crate::bowl::near_junction`] within the cell's reach): a cell centred on the
+    /// rim's square corner would otherwise take one face's normal for all of it. Their
+    /// sub-cells are queried exactly. Elsewhere a finer layout of unsplit cells buys
+    /// more accuracy for the same work ([`PadModel::default`]).
+    AtJunctions,
+    /// All of them, the sub-cells' surface from a second-order model around the cell's
+    /// sample away from the junctions.
+    Everywhere,
 }
 
 /// The sander model: pad and motion.
@@ -299,6 +319,8 @@ pub struct SanderContact {
     /// Area each sample stands for, mm².
     sample_area: f64,
     points: Vec<PadPointState>,
+    /// Whether the last evaluation wrote any of `points`.
+    pressed: bool,
     /// Per sample: the bowl-frame point of its last out-of-reach query and the
     /// clearance proven there (see [`SanderContact::evaluate_coherent`]).
     clearance: Vec<Clearance>,
@@ -486,15 +508,31 @@ fn cell_contact<S: BowlSurface + ?Sized>(
 ) -> Option<(CellResult, SurfaceSample)> {
     let point = frame.point(cell.x, cell.y);
     let sag = 0.5 * frame.curvature_bound * cell.reach * cell.reach;
-    // The cell's radial axis after the pad's spin, pad frame (shared by its sub-cells).
-    let radial = frame.spun(cell.radial);
-    let c = cell_response(bowl, frame, &point, s, radial, (cell.dr, cell.dt), sag, a)?;
+    let c = cell_response(
+        bowl,
+        frame,
+        &point,
+        s,
+        cell.radial,
+        (cell.dr, cell.dt),
+        sag,
+        a,
+    )?;
     // Cells the contact front crosses are split in 2×2 sub-cells (one level), so fronts
     // and edges (the rim's corner) are resolved where they are.
-    if c.fraction >= 1.0 || !pad.refine_fronts {
+    if c.fraction >= 1.0 {
         return Some((c, *s));
     }
-    let local = LocalSurface::at(bowl, s, cell.reach);
+    let local = match pad.refine_fronts {
+        FrontRefinement::Off => return Some((c, *s)),
+        FrontRefinement::AtJunctions => {
+            if !near_junction(bowl.profile(), s, cell.reach) {
+                return Some((c, *s));
+            }
+            None
+        }
+        FrontRefinement::Everywhere => LocalSurface::at(bowl, s, cell.reach),
+    };
     // Clear of the tangent plane by more than the local (not the global) sag: no corner
     // can touch.
     if let Some(l) = &local
@@ -533,7 +571,7 @@ fn cell_contact<S: BowlSurface + ?Sized>(
             frame,
             &sub_point,
             &ss,
-            radial,
+            cell.radial,
             (0.5 * cell.dr, 0.5 * cell.dt),
             sub_sag,
             0.25 * a,
@@ -558,6 +596,7 @@ impl SanderContact {
             samples,
             sample_area,
             points,
+            pressed: false,
             clearance,
             centre_clearance: Clearance::UNKNOWN,
             patches,
@@ -702,12 +741,16 @@ impl SanderContact {
             profile.curvature_bound(),
             pad,
         );
-        // Only states left by a contact need resetting: a contact state always has a
-        // positive pressure, an idle one none (cheaper than rewriting all of them).
-        for state in self.points.iter_mut() {
-            if state.pressure != 0.0 {
-                *state = PadPointState::IDLE;
+        // Only states left by a contact need resetting, and only after an evaluation
+        // that wrote any: a contact state always has a positive pressure, an idle one
+        // none (cheaper than rewriting all of them, and nothing to do in free air).
+        if self.pressed {
+            for state in self.points.iter_mut() {
+                if state.pressure != 0.0 {
+                    *state = PadPointState::IDLE;
+                }
             }
+            self.pressed = false;
         }
         let mut totals = Totals::ZERO;
         if !far {
@@ -783,6 +826,7 @@ impl SanderContact {
                             if let Some((c, surface)) = cell_contact(bowl, pad, &frame, cell, s, a)
                             {
                                 totals.add(&c, a);
+                                self.pressed = true;
                                 self.points[k] = PadPointState {
                                     surface_point: surface.closest,
                                     pressure: c.pressure,
@@ -823,7 +867,8 @@ impl SanderContact {
 /// The tool's motion in the bowl frame, shared by all cells of one evaluation, with
 /// what every cell would otherwise recompute from it folded in once per evaluation.
 struct CellFrame {
-    /// The pad frame's x and y axes in the bowl frame (the columns of its rotation).
+    /// The pad frame's x and y axes in the bowl frame (the columns of its rotation)
+    /// turned by the pad's spin: a pad offset `(x, y)` lies at `x·axis_x + y·axis_y`.
     axis_x: Vector3<f64>,
     axis_y: Vector3<f64>,
     centre: Point3<f64>,
@@ -833,7 +878,6 @@ struct CellFrame {
     /// The orbit's offset of the pad from the spindle axis, bowl frame, mm.
     ecc: Vector3<f64>,
     spin_rate: f64,
-    spin: (f64, f64),
     /// [`crate::BowlProfile::curvature_bound`] of the bowl, 1/mm.
     curvature_bound: f64,
     /// `k_foam`, N/mm³, and `1/k_foam`.
@@ -850,8 +894,8 @@ struct CellFrame {
 struct CellPoint {
     /// From the pad centre (spindle axis) to the point, including the orbit, mm.
     arm: Vector3<f64>,
-    /// The point's offset from the orbiting pad centre after the spin, pad frame, mm.
-    spun: (f64, f64),
+    /// The point's offset from the orbiting pad centre before the spin, pad frame, mm.
+    offset: (f64, f64),
 }
 
 impl CellFrame {
@@ -868,15 +912,16 @@ impl CellFrame {
         curvature_bound: f64,
         pad: &PadModel,
     ) -> Self {
+        let (cs, ss) = spin;
+        let (x, y) = (rm.column(0), rm.column(1));
         Self {
-            axis_x: rm.column(0).into_owned(),
-            axis_y: rm.column(1).into_owned(),
+            axis_x: x * cs + y * ss,
+            axis_y: y * cs - x * ss,
             centre,
             v_base: v_c + rm * v_orbit,
             w_b,
             ecc: rm * ecc,
             spin_rate,
-            spin,
             curvature_bound,
             foam: (pad.foam_modulus, 1.0 / pad.foam_modulus),
             backing_modulus: pad.backing_modulus,
@@ -890,18 +935,10 @@ impl CellFrame {
     /// The pad point at pad offset `(x, y)` (mm, before spin and orbit).
     #[inline]
     fn point(&self, x: f64, y: f64) -> CellPoint {
-        let (rx, ry) = self.spun((x, y));
         CellPoint {
-            arm: self.ecc + self.axis_x * rx + self.axis_y * ry,
-            spun: (rx, ry),
+            arm: self.ecc + self.axis_x * x + self.axis_y * y,
+            offset: (x, y),
         }
-    }
-
-    /// A pad-frame in-plane vector after the pad's spin.
-    #[inline]
-    fn spun(&self, (x, y): (f64, f64)) -> (f64, f64) {
-        let (cs, ss) = self.spin;
-        (cs * x - ss * y, ss * x + cs * y)
     }
 
     /// Velocity of the pad point `p` relative to the wood, bowl frame, mm/s: the centre's,
@@ -912,8 +949,8 @@ impl CellFrame {
         if self.spin_rate == 0.0 {
             return v;
         }
-        let (rx, ry) = p.spun;
-        v + (self.axis_y * rx - self.axis_x * ry) * self.spin_rate
+        let (x, y) = p.offset;
+        v + (self.axis_y * x - self.axis_x * y) * self.spin_rate
     }
 }
 
@@ -1018,9 +1055,9 @@ impl CellResult {
 }
 
 /// Contact of one pad cell at `point` over the surface sample `s`, with radial direction
-/// `radial` (pad frame, after the spin), widths `(dr, dt)` (mm), concave sag bound `sag`
-/// (mm) and area `area` (mm²) (see the module docs). `None` when no part of the cell
-/// presses.
+/// `radial` (pad frame before the spin, like the frame's turned axes), widths
+/// `(dr, dt)` (mm), concave sag bound `sag` (mm) and area `area` (mm²) (see the module
+/// docs). `None` when no part of the cell presses.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn cell_response<S: BowlSurface + ?Sized>(

@@ -6,7 +6,9 @@ use std::f64::consts::PI;
 use arm::Pose;
 use cell::btu::{BtuContact, BtuModel};
 use cell::removal::{RemovalAccumulator, RemovalMap};
-use cell::sander::{OrbitalMotion, PadModel, SanderContact, SanderModel, ToolState};
+use cell::sander::{
+    FrontRefinement, OrbitalMotion, PadModel, SanderContact, SanderModel, ToolState,
+};
 use cell::{BowlDimensions, BowlSurface, NominalBowl, TrueBowl, TrueBowlVariation, WoodProperties};
 use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -181,9 +183,11 @@ fn sander_disturbance_exceeds_btu_fivefold() {
 }
 
 /// A tilted pad touching the curved wall is only partly in contact, and the default
-/// sampling (4 rings, 64 cells, fronts refined) gives the contact force within 6 % of a
-/// 3456-cell reference at the thesis's 10 N, over a whole orbit, at three places on the
-/// wall (edge contacts of 5–20° tilt).
+/// sampling (6 rings, 72 cells) gives the contact force within 6 % of a 3456-cell
+/// reference at the thesis's 10 N, over a whole orbit, at seven places from the flat's
+/// edge to high on the wall (edge contacts of 5–20° tilt), and within 4.5 % on average
+/// over them. (A pad straddling the rim's corner, the documented weak case, is left
+/// out.)
 #[test]
 fn partial_contact_and_sampling_convergence() {
     let bowl = TrueBowl::generate(
@@ -197,6 +201,7 @@ fn partial_contact_and_sampling_convergence() {
         pad: PadModel {
             rings: 24,
             points_in_first_ring: 6,
+            refine_fronts: FrontRefinement::Everywhere,
             ..PadModel::default()
         },
         ..SanderModel::default()
@@ -204,11 +209,16 @@ fn partial_contact_and_sampling_convergence() {
     let mut reference = SanderContact::new(fine).unwrap();
     let mut coarse = SanderContact::new(SanderModel::default()).unwrap();
     assert_eq!(reference.sample_count(), 3456);
-    assert_eq!(coarse.sample_count(), 64);
+    assert_eq!(coarse.sample_count(), 72);
+    let mut errors = Vec::new();
     for (x, z, tilt_deg) in [
         (120.0, 40.0, 10.0f64),
         (160.0, 100.0, 20.0),
         (60.0, 5.0, 5.0),
+        (100.0, 20.0, 15.0),
+        (140.0, 60.0, 5.0),
+        (150.0, 80.0, 15.0),
+        (80.0, 10.0, 10.0),
     ] {
         let (closest, normal) = to_world(&bowl, &bowl.closest_point(&Point3::new(x, 0.0, z)));
         let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
@@ -240,14 +250,19 @@ fn partial_contact_and_sampling_convergence() {
             "at ({x}, {z}), tilt {tilt_deg}°: default sampling off by {:.2} %",
             100.0 * worst
         );
+        errors.push(worst);
     }
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    assert!(mean < 0.045, "mean error {:.2} %", 100.0 * mean);
 }
 
 /// A closed Preston integral: constant pressure p and sliding speed v (fixed orbit,
 /// tool at rest) over the pad area A for time T removes k·p·v·A·T, and the mean depth
 /// under the pad is k·p·v·T — deposited step by step, and summed per pad sample by a
 /// `RemovalAccumulator` flushed every 50 steps (as the simulator does), whose map
-/// matches the step-by-step one within 3 % of the depth on average.
+/// matches the step-by-step one within 4 % of the depth on average (each flush puts
+/// two thirds of an orbit turn at the samples' centroids, against a kernel of about
+/// the sample spacing, 9 mm for the 72-cell pad).
 #[test]
 fn preston_integral_is_reproduced() {
     let wood = WoodProperties::MEAN;
@@ -301,7 +316,7 @@ fn preston_integral_is_reproduced() {
             stats.volume
         );
         // Mean depth under the core: k·p·v·T. (Single cells ripple by ≈ ±15 % with the
-        // pad's 64-cell sampling; the kernel conserves volume.)
+        // pad's 72-cell sampling; the kernel conserves volume.)
         let d = probes(map);
         let mean = d.iter().sum::<f64>() / d.len() as f64;
         assert!(
@@ -317,7 +332,7 @@ fn preston_integral_is_reproduced() {
     }
     let (a, b) = (probes(&stepwise), probes(&batched));
     let diff = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).sum::<f64>() / a.len() as f64;
-    assert!(diff < 0.03 * depth, "maps differ by {diff} against {depth}");
+    assert!(diff < 0.04 * depth, "maps differ by {diff} against {depth}");
 }
 
 /// Determinism: equal seeds give bit-identical contact wrenches on the true bowl.
@@ -405,7 +420,10 @@ impl BowlSurface for RefinedQuery<'_> {
 /// shortcuts on the flat and for points surely out of reach) matches the wrench from the
 /// refined closest-point query within 1 % of the normal force or 0.05 N, over the flat
 /// bottom, the wall, tilted partial contacts and a pad straddling the rim, over an
-/// orbit and several bowls; out of contact both are exactly zero.
+/// orbit and several bowls; out of contact both are exactly zero. Straddling the rim
+/// only the normal force is held to that, the force vector to 2 %: a pad cell on the
+/// rim's square corner takes one face's normal or the other's, and the two queries may
+/// choose differently for a sub-cell.
 #[test]
 fn fast_contact_matches_refined_query() {
     let mut fast = SanderContact::new(SanderModel::default()).unwrap();
@@ -432,7 +450,8 @@ fn fast_contact_matches_refined_query() {
             (Point3::new(60.0, 0.0, 5.0), 5.0, -1.0),    // lower wall, tilted
             (Point3::new(rim + 8.0, 0.0, depth), 0.0, 0.5), // straddling the rim
         ];
-        for (at, tilt_deg, press) in cases {
+        for (i, (at, tilt_deg, press)) in cases.into_iter().enumerate() {
+            let on_the_corner = i + 1 == cases.len();
             let (closest, normal) = to_world(&bowl, &bowl.closest_point(&at));
             let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
             let dir = tilt * -normal;
@@ -450,9 +469,14 @@ fn fast_contact_matches_refined_query() {
                     "case {at:?} tilt {tilt_deg}: no contact"
                 );
                 let tol = 0.01 * e.normal_force + 0.05;
+                let direction_tol = if on_the_corner {
+                    0.02 * e.normal_force + 0.05
+                } else {
+                    tol
+                };
                 assert!(
                     (f.normal_force - e.normal_force).abs() <= tol
-                        && (f.force - e.force).norm() <= tol,
+                        && (f.force - e.force).norm() <= direction_tol,
                     "case {at:?} tilt {tilt_deg} press {press}: fast {:?} vs refined {:?}",
                     f.force,
                     e.force

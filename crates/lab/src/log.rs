@@ -132,83 +132,111 @@ pub fn status_name(s: &Status) -> &'static str {
     }
 }
 
-/// Appends one row to `line` (cleared first), with a newline.
-pub fn format_row(row: &LogRow, line: &mut String) {
+/// Appends one row to `line` (cleared first), with a newline (ASCII).
+pub fn format_row(row: &LogRow, line: &mut Vec<u8>) {
     line.clear();
     push_fixed(line, row.time_s, 3);
     for v in [row.s_p, row.p, row.p_o, row.s_f, row.f, row.u_f] {
         for &x in v.iter() {
-            line.push(',');
+            line.push(b',');
             push_fixed(line, x, 4);
         }
     }
     for q in [&row.joint_setpoints_rad, &row.joints_rad] {
         for &x in q {
-            line.push(',');
+            line.push(b',');
             push_fixed(line, x, 6);
         }
     }
     for &x in &row.volts {
-        line.push(',');
+        line.push(b',');
         push_fixed(line, x, 4);
     }
-    let b = |v: bool| if v { ",1" } else { ",0" };
-    line.push_str(b(row.expected_contact));
-    line.push_str(b(row.contact));
-    line.push_str(b(row.force_loop));
+    let b = |v: bool| if v { b",1" } else { b",0" };
+    line.extend_from_slice(b(row.expected_contact));
+    line.extend_from_slice(b(row.contact));
+    line.extend_from_slice(b(row.force_loop));
     for x in [row.true_f.x, row.true_f.y, row.true_f.z] {
-        line.push(',');
+        line.push(b',');
         push_fixed(line, x, 4);
     }
-    let _ = writeln!(
-        line,
-        ",{},{}",
-        status_name(&row.status),
-        row.event.map_or("", |e| e.name())
-    );
+    for word in [status_name(&row.status), row.event.map_or("", |e| e.name())] {
+        line.push(b',');
+        line.extend_from_slice(word.as_bytes());
+    }
+    line.push(b'\n');
 }
+
+/// `"00"`, `"01"`, … `"99"`: two digits per division by 100.
+const DIGIT_PAIRS: &[u8; 200] = b"\
+    0001020304050607080910111213141516171819\
+    2021222324252627282930313233343536373839\
+    4041424344454647484950515253545556575859\
+    6061626364656667686970717273747576777879\
+    8081828384858687888990919293949596979899";
 
 /// Appends `x` with `decimals` digits after the point (at most 9), rounded half away
 /// from zero. Equal to `format!("{x:.decimals$}")` except in the last digit of exact
 /// decimal ties, where that rounds the binary value exactly; much faster, because the
 /// general formatter falls back to big-number arithmetic for many values. Values of
 /// whose scaled magnitude reaches 10¹⁸ and non-finite values use the general formatter.
-fn push_fixed(line: &mut String, x: f64, decimals: u32) {
+fn push_fixed(line: &mut Vec<u8>, x: f64, decimals: u32) {
     const POW10: [f64; 10] = [1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9];
     let d = decimals.min(9) as usize;
     if !x.is_finite() || x.abs() * POW10[d] >= 1e18 {
         let _ = write!(line, "{x:.d$}");
         return;
     }
-    let mut scaled = (x.abs() * POW10[d]).round() as u64;
-    if x < 0.0 && scaled != 0 {
-        line.push('-');
-    }
-    // The digits of `scaled`, at least d + 1 of them (zero-padded), least significant
-    // last; a point goes before the last d. Written by hand: the general integer
-    // formatter's machinery cost more than the digits themselves (a 2 ms log row has
-    // 48 numbers).
-    let mut digits = [b'0'; 20];
-    let mut start = digits.len();
-    while scaled > 0 || start + d + 1 > digits.len() {
-        start -= 1;
-        digits[start] = b'0' + (scaled % 10) as u8;
-        scaled /= 10;
-    }
-    let point = digits.len() - d;
-    for (i, &c) in digits.iter().enumerate().skip(start) {
-        if i == point {
-            line.push('.');
+    let scaled = (x.abs() * POW10[d]).round() as u64;
+    // Built backwards in one buffer, two digits per step, and appended at once: a 2 ms
+    // log row has 48 numbers, and per-character pushes or the general integer
+    // formatter cost more than the digits. At most 18 digits, a point and a sign.
+    let mut text = [0u8; 20];
+    let mut at = text.len();
+    let pair = |text: &mut [u8; 20], at: &mut usize, v: u64| {
+        *at -= 2;
+        let k = 2 * v as usize;
+        text[*at..*at + 2].copy_from_slice(&DIGIT_PAIRS[k..k + 2]);
+    };
+    let unit = POW10[d] as u64;
+    let (mut int, mut frac) = (scaled / unit, scaled % unit);
+    // The fraction's exactly d digits and the point, then the integer part (at least
+    // one digit); a pair below ten that is a number's last writes its leading zero one
+    // place early, and `at` steps back over it.
+    if d > 0 {
+        let mut left = d;
+        while left >= 2 {
+            pair(&mut text, &mut at, frac % 100);
+            frac /= 100;
+            left -= 2;
         }
-        line.push(char::from(c));
+        if left == 1 {
+            pair(&mut text, &mut at, frac);
+            at += 1;
+        }
+        at -= 1;
+        text[at] = b'.';
     }
+    while int >= 100 {
+        pair(&mut text, &mut at, int % 100);
+        int /= 100;
+    }
+    pair(&mut text, &mut at, int);
+    if int < 10 {
+        at += 1;
+    }
+    if x < 0.0 && scaled != 0 {
+        at -= 1;
+        text[at] = b'-';
+    }
+    line.extend_from_slice(&text[at..]);
 }
 
 /// A CSV log file being written row by row.
 pub struct CsvLog {
     out: BufWriter<File>,
     path: PathBuf,
-    line: String,
+    line: Vec<u8>,
 }
 
 impl CsvLog {
@@ -220,7 +248,7 @@ impl CsvLog {
         Ok(Self {
             out,
             path: path.to_path_buf(),
-            line: String::with_capacity(512),
+            line: Vec::with_capacity(512),
         })
     }
 
@@ -233,7 +261,7 @@ impl CsvLog {
     pub fn write(&mut self, row: &LogRow) -> Result<(), LabError> {
         format_row(row, &mut self.line);
         self.out
-            .write_all(self.line.as_bytes())
+            .write_all(&self.line)
             .map_err(LabError::io(&self.path))
     }
 
@@ -253,16 +281,17 @@ mod tests {
         // sits on a decimal tie (within rounding of x·10^d), the only place the fast
         // path rounds differently.
         let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut line = String::new();
+        let mut bytes = Vec::new();
         for i in 0..200_000 {
             state = state
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1_442_695_040_888_963_407);
             let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
             let x = (unit - 0.5) * 10f64.powi(i % 14 - 4);
-            for d in [0u32, 3, 4, 6] {
-                line.clear();
-                push_fixed(&mut line, x, d);
+            for d in [0u32, 1, 3, 4, 6, 9] {
+                bytes.clear();
+                push_fixed(&mut bytes, x, d);
+                let line = String::from_utf8(bytes.clone()).unwrap();
                 let std = format!("{x:.*}", d as usize);
                 if line != std {
                     let scaled = x.abs() * 10f64.powi(d as i32);
@@ -275,9 +304,9 @@ mod tests {
             }
         }
         for x in [f64::NAN, f64::INFINITY, -1e20, 1e13] {
-            line.clear();
-            push_fixed(&mut line, x, 4);
-            assert_eq!(line, format!("{x:.4}"));
+            bytes.clear();
+            push_fixed(&mut bytes, x, 4);
+            assert_eq!(bytes, format!("{x:.4}").into_bytes());
         }
     }
 
@@ -293,8 +322,9 @@ mod tests {
         .to_owned();
         report.time_s = 1.5;
         let row = LogRow::new(&report, Vector3::zeros(), Some(Event::Centre));
-        let mut line = String::new();
-        format_row(&row, &mut line);
+        let mut bytes = Vec::new();
+        format_row(&row, &mut bytes);
+        let line = String::from_utf8(bytes).unwrap();
         assert_eq!(line.matches(',').count(), csv_header().matches(',').count());
         assert!(
             line.starts_with("1.500,") && line.ends_with(",running,centre\n"),

@@ -58,9 +58,10 @@ fn physics(c: &mut Criterion) {
         angular_velocity: Vector3::zeros(),
         time: 0.5,
     };
-    c.bench_function("part: sander contact (64 pad cells)", |b| {
-        b.iter(|| *sander.evaluate(&bowl, black_box(&state)))
-    });
+    c.bench_function(
+        &format!("part: sander contact ({} pad cells)", sander.sample_count()),
+        |b| b.iter(|| *sander.evaluate(&bowl, black_box(&state))),
+    );
     let mut removal = cell.removal().unwrap().clone();
     sander.evaluate(&bowl, &state);
     c.bench_function("part: removal deposit", |b| {

@@ -117,6 +117,8 @@ impl Default for PositionServo {
 pub struct DriveModel {
     /// Motor coupling `C` (ψ = C q for a rigid gear).
     pub(crate) coupling: Matrix6<f64>,
+    /// `C`'s non-zero entries, for the plant's products with it every step.
+    pub(crate) coupling_rows: SparseRows,
     /// `C⁻¹`.
     pub(crate) coupling_inverse: Matrix6<f64>,
     /// Motor inertia in joint units `J_m = I_rotor r²`, kg·m².
@@ -133,6 +135,73 @@ pub struct DriveModel {
     /// Position-servo gains, N·m/rad and N·m·s/rad (joint units, motor side).
     pub(crate) servo_kp: JointVector,
     pub(crate) servo_kd: JointVector,
+}
+
+/// A 6×6 matrix by rows, only its non-zero entries, each row's in column order. The
+/// motor coupling `C` is the identity plus one entry on the A465, and the plant's four
+/// products with it run every physics step; over the non-zero entries, in the order a
+/// dense product adds them, each product gives the dense one's bits (the skipped terms
+/// are exact zeros).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SparseRows {
+    /// Row i's entries `(column, value)`, the first `len[i]` used.
+    entries: [[(usize, f64); JOINT_COUNT]; JOINT_COUNT],
+    len: [usize; JOINT_COUNT],
+}
+
+impl SparseRows {
+    fn new(m: &Matrix6<f64>) -> Self {
+        let mut rows = Self {
+            entries: [[(0, 0.0); JOINT_COUNT]; JOINT_COUNT],
+            len: [0; JOINT_COUNT],
+        };
+        for i in 0..JOINT_COUNT {
+            for j in 0..JOINT_COUNT {
+                if m[(i, j)] != 0.0 {
+                    rows.entries[i][rows.len[i]] = (j, m[(i, j)]);
+                    rows.len[i] += 1;
+                }
+            }
+        }
+        rows
+    }
+
+    #[inline]
+    fn row(&self, i: usize) -> &[(usize, f64)] {
+        &self.entries[i][..self.len[i]]
+    }
+
+    /// `C x`.
+    #[inline]
+    pub(crate) fn mul(&self, x: &JointVector) -> JointVector {
+        JointVector::from_fn(|i, _| self.row(i).iter().fold(0.0, |s, &(j, c)| s + c * x[j]))
+    }
+
+    /// `Cᵀ x`.
+    #[inline]
+    pub(crate) fn tr_mul(&self, x: &JointVector) -> JointVector {
+        let mut y = JointVector::zeros();
+        for k in 0..JOINT_COUNT {
+            for &(i, c) in self.row(k) {
+                y[i] += c * x[k];
+            }
+        }
+        y
+    }
+
+    /// `Cᵀ diag(λ) C`.
+    #[inline]
+    pub(crate) fn congruence(&self, lambda: &JointVector) -> Matrix6<f64> {
+        let mut m = Matrix6::zeros();
+        for k in 0..JOINT_COUNT {
+            for &(i, ci) in self.row(k) {
+                for &(j, cj) in self.row(k) {
+                    m[(i, j)] += ci * (cj * lambda[k]);
+                }
+            }
+        }
+        m
+    }
 }
 
 impl DriveModel {
@@ -198,6 +267,7 @@ impl DriveModel {
         let total = JointVector::from_fn(|i, _| ready[(i, i)] + motor_inertia[i]);
         Ok(Self {
             coupling,
+            coupling_rows: SparseRows::new(&coupling),
             coupling_inverse,
             motor_inertia,
             torque_per_volt: JointVector::from_fn(|i, _| {
@@ -308,6 +378,41 @@ mod tests {
                 (numeric - df).abs() < 1e-4 * df.abs().max(1.0),
                 "{w}: {numeric} vs {df}"
             );
+        }
+    }
+
+    /// Property: the sparse products equal the dense ones bit for bit, on the A465's
+    /// coupling and on sparse matrices with arbitrary entries.
+    #[test]
+    fn sparse_coupling_products_equal_the_dense_ones() {
+        let d = ArmDynamics::crs_a465();
+        let a465 = *DriveModel::new(&d, &a465_gears(), &PositionServo::default())
+            .unwrap()
+            .coupling();
+        let mut g = arm::rng::SplitMix64::new(3);
+        let mut cases = vec![a465];
+        for _ in 0..50 {
+            cases.push(Matrix6::from_fn(|_, _| {
+                if g.next_f64() < 0.6 {
+                    0.0
+                } else {
+                    g.uniform(-2.0, 2.0)
+                }
+            }));
+        }
+        for c in cases {
+            let rows = SparseRows::new(&c);
+            let x = JointVector::from_fn(|_, _| g.uniform(-3.0, 3.0));
+            let lambda = JointVector::from_fn(|_, _| g.uniform(0.0, 5.0));
+            assert_eq!(rows.mul(&x), c * x);
+            assert_eq!(rows.tr_mul(&x), c.tr_mul(&x));
+            let mut lc = c;
+            for i in 0..JOINT_COUNT {
+                for j in 0..JOINT_COUNT {
+                    lc[(i, j)] *= lambda[i];
+                }
+            }
+            assert_eq!(rows.congruence(&lambda), c.tr_mul(&lc));
         }
     }
 }

@@ -97,8 +97,8 @@ pub fn step(
         friction: false,
     };
     let (m, bias) = inertia_and_bias(dynamics, &state.q, &state.v, link_only, external)?;
-    let c = &drives.coupling;
-    let cq = c * state.q;
+    let c = &drives.coupling_rows;
+    let cq = c.mul(&state.q);
     let mut alpha = JointVector::zeros();
     let mut beta = JointVector::zeros();
     let mut lambda = JointVector::zeros();
@@ -107,7 +107,7 @@ pub fn step(
     let mut motor_torque = JointVector::zeros();
     let mut servo_c = JointVector::zeros();
     let mut saturated = 0u8;
-    let cv = c * state.v;
+    let cv = c.mul(&state.v);
     for i in 0..JOINT_COUNT {
         let k = drives.stiffness[i];
         let ei = 0.25 * h * k + 0.5 * drives.damping[i];
@@ -147,20 +147,14 @@ pub fn step(
         servo_c[i] = ci;
     }
     // Cᵀ Λ C and the right-hand side.
-    let mut lc = *c;
-    for i in 0..JOINT_COUNT {
-        for j in 0..JOINT_COUNT {
-            lc[(i, j)] *= lambda[i];
-        }
-    }
-    let ctlc = c.tr_mul(&lc);
+    let ctlc = c.congruence(&lambda);
     let a = m + ctlc * h;
     let drive_side = spring + e.component_mul(&alpha);
     let rhs = (c.tr_mul(&drive_side) - ctlc * state.v - bias) * h;
     // nalgebra's Cholesky on a fixed-size matrix lives on the stack.
     let dv = a.cholesky().ok_or(SimError::SingularInertia)?.solve(&rhs);
     let v_new = state.v + dv;
-    let cv_new = c * v_new;
+    let cv_new = c.mul(&v_new);
     let omega_new = alpha + beta.component_mul(&cv_new);
     let q_new = state.q + (state.v + v_new) * (0.5 * h);
     let psi_new = state.psi + (state.omega + omega_new) * (0.5 * h);

@@ -37,6 +37,10 @@ pub const JR3_SAMPLE_RATE_HZ: f64 = 8000.0;
 /// Largest count magnitude of the sensor's 16-bit output.
 pub const FULL_SCALE_COUNTS: f64 = 32767.0;
 
+/// 1.5·2⁵²: adding and subtracting it rounds a double below 2⁵¹ in magnitude to the
+/// nearest integer.
+const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+
 /// The sensor model: specification, tool below the gauge, calibration, filter.
 #[derive(Clone, Debug)]
 pub struct SensorModel {
@@ -156,8 +160,11 @@ impl SensorState {
     pub fn sample(&mut self, m: &SensorModel, input: &SensorInput, time_s: f64) -> RawWrench {
         let w = m.true_wrench(input).to_vector();
         let mut x = [0.0; 6];
-        for i in 0..6 {
-            x[i] = w[i] + m.noise[i] * self.rng.normal();
+        // Both deviates of each Box–Muller pair: half the logarithms and cosines.
+        for i in (0..6).step_by(2) {
+            let (a, b) = self.rng.normal_pair();
+            x[i] = w[i] + m.noise[i] * a;
+            x[i + 1] = w[i + 1] + m.noise[i + 1] * b;
         }
         if !self.primed {
             // The JR3's filters have settled on the load before the run starts.
@@ -170,7 +177,9 @@ impl SensorState {
         let mut q = [0.0; 6];
         let mut over = false;
         for i in 0..6 {
-            let counts = (y[i] / m.lsb[i]).round();
+            // To the nearest count (ties to even) by the 1.5·2⁵² trick instead of a libm
+            // call; beyond 2⁵¹ counts it is inexact, but those clip to full scale anyway.
+            let counts = (y[i] / m.lsb[i] + ROUND_MAGIC) - ROUND_MAGIC;
             let clipped = counts.clamp(-FULL_SCALE_COUNTS, FULL_SCALE_COUNTS);
             over |= clipped != counts;
             q[i] = clipped * m.lsb[i];
