@@ -180,6 +180,9 @@ const DIGIT_PAIRS: &[u8; 200] = b"\
 /// decimal ties, where that rounds the binary value exactly; much faster, because the
 /// general formatter falls back to big-number arithmetic for many values. Values of
 /// whose scaled magnitude reaches 10¹⁸ and non-finite values use the general formatter.
+/// Always inlined: the call sites' constant `decimals` turn its divisions by `10^d` into
+/// multiplications.
+#[inline(always)]
 fn push_fixed(line: &mut Vec<u8>, x: f64, decimals: u32) {
     const POW10: [f64; 10] = [1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9];
     let d = decimals.min(9) as usize;

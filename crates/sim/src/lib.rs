@@ -25,25 +25,25 @@
 //! a shared machine whose wall times wander by tens of percent; wall times in the
 //! README):
 //!
-//! | scene | per step | before surface patches (2026-12-18) |
-//! | --- | --- | --- |
-//! | pad tilted 10° on the wall, half of it pressed, 0.4 ms step | 115 k | 134 k |
-//! | pad flat on the bottom, all 64 cells pressed | 104 k | 112 k |
-//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 6.59 G in all | 7.13 G |
+//! | scene | per step | the 64-cell refined pad | before surface patches |
+//! | --- | --- | --- | --- |
+//! | pad tilted 10° on the wall, 100 N, 0.4 ms step | 91 k | 108 k | 134 k |
+//! | pad flat on the bottom, every cell pressed | 111 k | 104 k (64 cells) | 112 k |
+//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 4.66 G in all | 6.30 G (6.06 G with LTO) | 7.13 G |
 //!
-//! In contact the `cell` crate's per-pad-sample work dominates (58 % of the run's
-//! instructions). A sample in reach of the surface is queried through the surface
-//! patch it built at its last exact query
+//! The run's shares (2026-12-18, the 72-cell pad): the `cell` crate's per-pad-sample
+//! work 53 % — the patch query of each sample in reach ≈ 20 %
 //! (`cell::sander::SanderContact::evaluate_tracking`: the out-of-round surface's
-//! second-order model, with the waviness evaluated afresh: ≈ 440 instructions a
-//! sample, against ≈ 1 100 for the exact four-lane query). About one query in
-//! fourteen is still exact: near the flat's edge and the rim's corner, where patches
-//! are declined, and where a sample has drifted out of its patch's reach. What remains
-//! is the mechanics — pressure, friction, moments, and the 2×2 refinement of the cells
-//! the contact front crosses, with its second-order surface (`distance_hessian`, 6 %)
-//! — then the plant (17 %), the log (6 %) and the sensor (5 %). The 4 µs target would
-//! need the step's instructions cut about fourfold, the 100× run about 40 % fewer in
-//! all.
+//! second-order model with the four waves evaluated afresh, ≈ 400 instructions a
+//! sample, a third of them the waves' sines), the exact queries that remain near the
+//! flat's edge and the rim's corner ≈ 6 %, the mechanics (pressure, friction,
+//! moments, removal) ≈ 27 % — then the plant 23 % (the mass matrix alone 5 %), the
+//! kinematics 8 %, the sensor 5 %, the log 4 %. From 6.30 G: the pad's layout (−1.1 G: 72 unsplit cells
+//! instead of 64 with their fronts split 2×2, more accurate on the wall, see
+//! `cell::sander::PadModel`), whole-program optimisation (−0.25 G), the log's
+//! formatting (−0.23 G), and the JR3's paired noise, the plant's sparse coupling
+//! products and smaller things (−0.1 G). The 4 µs step would need the contact step's
+//! instructions cut about fourfold, the 100× run about a further 15 %.
 
 #![warn(missing_docs)]
 
