@@ -17,12 +17,11 @@
 //! Cells the contact front crosses (partly pressed, or clear of the centre's tangent
 //! plane by less than the surface's concave sag over the cell) can be split in 2×2
 //! sub-cells evaluated the same way ([`FrontRefinement`]; by default only next to the
-//! profile's junctions, where one sample's normal cannot stand for a cell). Their
-//! surface comes from a second-order model around the cell's exact sample (its
+//! profile's junctions, where one sample's normal cannot stand for a cell). There
+//! the sub-cells are queried exactly; split everywhere, their surface away from the
+//! junctions comes from a second-order model around the cell's exact sample (its
 //! distance and normal, and the bowl's [`BowlSurface::distance_hessian`]: profile
-//! curvatures and waviness) rather than from four more queries; near the profile's
-//! junctions (flat edge, rim corner), where the curvature jumps, they are queried
-//! exactly.
+//! curvatures and waviness) rather than from four more queries.
 //!
 //! A simulation evaluates the same pad step after step, so a sample keeps what it
 //! learnt ([`SanderContact::evaluate_tracking`]): a proven clearance while it stays out

@@ -670,3 +670,44 @@ fn tracking_a_spinning_pad_is_the_stand_alone_evaluation() {
     });
     assert!(touching > 900, "{touching}");
 }
+
+/// A pad that only spins (no orbit), pressed flat on a flat bottom and at rest: every
+/// pressed point slides at `ω_s·r` (r its distance from the spindle axis, ω_s the spin
+/// rate), the friction forces cancel by symmetry, and their moment about the axis
+/// opposes the spin, for either sense of spin.
+#[test]
+fn a_spinning_pad_slides_at_its_spin_rate_times_radius() {
+    let bowl = flat_bowl(WoodProperties::MEAN);
+    for ratio in [0.5, -0.3] {
+        let model = SanderModel {
+            orbit: OrbitalMotion {
+                orbit_diameter: 0.0,
+                pad_spin_ratio: ratio,
+                ..OrbitalMotion::default()
+            },
+            ..SanderModel::default()
+        };
+        let spin_rate = ratio * model.orbit.angular_rate();
+        let mut c = SanderContact::new(model).unwrap();
+        let w = *c.evaluate(
+            &bowl,
+            &ToolState::at_rest(pose(Point3::new(0.0, 0.0, -0.3), -Vector3::z()), 0.01),
+        );
+        let mut pressed = 0;
+        for p in c.points().iter().filter(|p| p.pressure > 0.0) {
+            let r = p.surface_point.coords.xy().norm();
+            assert!(
+                (p.slide_speed - spin_rate.abs() * r).abs() < 1e-9 * (1.0 + p.slide_speed),
+                "r {r}: {} vs {}",
+                p.slide_speed,
+                spin_rate.abs() * r
+            );
+            pressed += 1;
+        }
+        assert_eq!(pressed, c.sample_count());
+        assert!(w.force.xy().norm() < 1e-9 * w.tangential_force.max(1.0));
+        // The pad's axis points down (−z); the spin's angular velocity is ω_s along it.
+        let spin_axis_moment = w.moment.dot(&-Vector3::z()) * spin_rate.signum();
+        assert!(spin_axis_moment < 0.0, "moment {:?}", w.moment);
+    }
+}
