@@ -21,6 +21,14 @@ use std::f64::consts::{FRAC_2_PI, FRAC_PI_4, PI, TAU};
 /// the nearest integer (ties to even) without a libm call.
 const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
+/// `x` rounded to the nearest integer, ties to even, for |x| < 2⁵¹ (beyond that the
+/// result is off by up to one unit of `x`'s spacing; NaN stays NaN): `(x + 1.5·2⁵²) −
+/// 1.5·2⁵²`, a few instructions where `f64::round` is a libm call on baseline x86-64.
+#[inline(always)]
+pub fn round_to_nearest(x: f64) -> f64 {
+    (x + ROUND_MAGIC) - ROUND_MAGIC
+}
+
 // π/2 = PIO2_1 + PIO2_2 + PIO2_3 + …, each part with 33 significant bits so that
 // k·PIO2_n is exact for |k| < 2²⁰.
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
@@ -74,7 +82,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() >= FAST_LIMIT {
         return x.sin_cos();
     }
-    let k = (x * FRAC_2_PI + ROUND_MAGIC) - ROUND_MAGIC;
+    let k = round_to_nearest(x * FRAC_2_PI);
     let mut r = ((x - k * PIO2_1) - k * PIO2_2) - k * (PIO2_3 + PIO2_3T);
     if k != 0.0 && r.abs() < SNAP_RAD {
         r = 0.0;
@@ -117,7 +125,7 @@ const ATAN_SIXTEENTHS: [f64; 17] = [
 /// atan(t) for t in [0, 1].
 #[inline(always)]
 fn atan_unit(t: f64) -> f64 {
-    let k = (t * 16.0 + ROUND_MAGIC) - ROUND_MAGIC;
+    let k = round_to_nearest(t * 16.0);
     let c = k * 0.0625;
     let u = (t - c) / (1.0 + t * c);
     let z = u * u;
@@ -156,7 +164,7 @@ pub fn wrap_angle(angle: f64) -> f64 {
         return f64::NAN;
     }
     if angle.abs() >= 1e15 {
-        // Too large to round through ROUND_MAGIC; rare enough for libm.
+        // Too large for `round_to_nearest`; rare enough for libm.
         let a = angle % TAU;
         return if a > PI {
             a - TAU
@@ -166,7 +174,7 @@ pub fn wrap_angle(angle: f64) -> f64 {
             a
         };
     }
-    let turns = (angle / TAU + ROUND_MAGIC) - ROUND_MAGIC;
+    let turns = round_to_nearest(angle / TAU);
     let a = angle - turns * TAU;
     if a > PI {
         a - TAU
@@ -180,6 +188,25 @@ pub fn wrap_angle(angle: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Property: `round_to_nearest` is `f64::round_ties_even` below 2⁵¹, ties
+    /// included, and keeps NaN.
+    #[test]
+    fn round_to_nearest_is_round_ties_even() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        for i in 0..100_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
+            let x = (unit - 0.5) * 2f64.powi(i % 52);
+            assert_eq!(round_to_nearest(x), x.round_ties_even(), "{x:e}");
+        }
+        for x in [0.5, 1.5, 2.5, -0.5, -2.5, 1_125_899_906_842_624.5] {
+            assert_eq!(round_to_nearest(x), x.round_ties_even(), "{x}");
+        }
+        assert!(round_to_nearest(f64::NAN).is_nan());
+    }
 
     #[test]
     fn sin_cos_matches_libm_to_an_ulp() {

@@ -13,12 +13,10 @@
 
 use std::f64::consts::TAU;
 
+use arm::math::round_to_nearest;
+
 /// Number of tabulated angles over one turn (a power of two: the index is a mask).
 const N: usize = 256;
-
-/// 1.5·2⁵²: adding and subtracting it rounds a double below 2⁵¹ in magnitude to the
-/// nearest integer (ties to even) without a libm call.
-const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 /// `N/2π`, 1/rad.
 const INV_STEP: f64 = N as f64 / TAU;
@@ -86,7 +84,7 @@ const fn build_table() -> [(f64, f64); N] {
 /// rad (see the module docs). Never panics; a non-finite `u` gives NaN.
 #[inline(always)]
 pub(crate) fn sin_cos(u: f64) -> (f64, f64) {
-    let k = (u * INV_STEP + ROUND_MAGIC) - ROUND_MAGIC;
+    let k = round_to_nearest(u * INV_STEP);
     let r = (u - k * STEP_HI) - k * STEP_LO;
     // `as` saturates (NaN → 0), and the mask keeps the index in the table.
     let (s0, c0) = TABLE[(k as i64 as usize) & (N - 1)];

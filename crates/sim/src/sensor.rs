@@ -37,10 +37,6 @@ pub const JR3_SAMPLE_RATE_HZ: f64 = 8000.0;
 /// Largest count magnitude of the sensor's 16-bit output.
 pub const FULL_SCALE_COUNTS: f64 = 32767.0;
 
-/// 1.5·2⁵²: adding and subtracting it rounds a double below 2⁵¹ in magnitude to the
-/// nearest integer.
-const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
-
 /// The sensor model: specification, tool below the gauge, calibration, filter.
 #[derive(Clone, Debug)]
 pub struct SensorModel {
@@ -177,9 +173,8 @@ impl SensorState {
         let mut q = [0.0; 6];
         let mut over = false;
         for i in 0..6 {
-            // To the nearest count (ties to even) by the 1.5·2⁵² trick instead of a libm
-            // call; beyond 2⁵¹ counts it is inexact, but those clip to full scale anyway.
-            let counts = (y[i] / m.lsb[i] + ROUND_MAGIC) - ROUND_MAGIC;
+            // Beyond 2⁵¹ counts the rounding is inexact, but those clip to full scale.
+            let counts = arm::math::round_to_nearest(y[i] / m.lsb[i]);
             let clipped = counts.clamp(-FULL_SCALE_COUNTS, FULL_SCALE_COUNTS);
             over |= clipped != counts;
             q[i] = clipped * m.lsb[i];
