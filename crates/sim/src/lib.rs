@@ -23,27 +23,31 @@
 //!
 //! Instructions per physics step (callgrind, `examples/contact_steps.rs`, steady on
 //! a shared machine whose wall times wander by tens of percent; wall times in the
-//! README):
+//! README). The build targets the building CPU (`.cargo/config.toml`; AVX2 here),
+//! which computes the same bits as a baseline x86-64 build with fewer instructions:
 //!
-//! | scene | per step | the 64-cell refined pad | before surface patches |
-//! | --- | --- | --- | --- |
-//! | pad tilted 10° on the wall, 100 N, 0.4 ms step | 91 k | 108 k | 134 k |
-//! | pad flat on the bottom, every cell pressed | 111 k | 104 k (64 cells) | 112 k |
-//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 4.66 G in all | 6.30 G (6.06 G with LTO) | 7.13 G |
+//! | scene | per step | baseline x86-64 build | the 64-cell refined pad | before surface patches |
+//! | --- | --- | --- | --- | --- |
+//! | pad tilted 10° on the wall, 100 N, 0.4 ms step | 72 k | 91 k | 108 k | 134 k |
+//! | pad flat on the bottom, every cell pressed | 85 k | 111 k | 104 k (64 cells) | 112 k |
+//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 3.75 G in all | 4.66 G | 6.30 G (6.06 G with LTO) | 7.13 G |
 //!
-//! The run's shares (2026-12-18, the 72-cell pad): the `cell` crate's per-pad-sample
-//! work 53 % — the patch query of each sample in reach ≈ 20 %
-//! (`cell::sander::SanderContact::evaluate_tracking`: the out-of-round surface's
-//! second-order model with the four waves evaluated afresh, ≈ 400 instructions a
-//! sample, a third of them the waves' sines), the exact queries that remain near the
-//! flat's edge and the rim's corner ≈ 6 %, the mechanics (pressure, friction,
-//! moments, removal) ≈ 27 % — then the plant 23 % (the mass matrix alone 5 %), the
-//! kinematics 8 %, the sensor 5 %, the log 4 %. From 6.30 G: the pad's layout (−1.1 G: 72 unsplit cells
-//! instead of 64 with their fronts split 2×2, more accurate on the wall, see
-//! `cell::sander::PadModel`), whole-program optimisation (−0.25 G), the log's
-//! formatting (−0.23 G), and the JR3's paired noise, the plant's sparse coupling
-//! products and smaller things (−0.1 G). The 4 µs step would need the contact step's
-//! instructions cut about fourfold, the 100× run about a further 15 %.
+//! The same run without a bowl (`--set tool.kind=none`, the same plan) takes 1.65 G:
+//! the plant, sensor, controller and log are 44 % of a run (the mass matrix alone
+//! 6.5 %, libm's sines of the plant's joint angles 4 %), the bowl and the pad's
+//! contact the other 56 %. Of the baseline build's run (2026-12-18, the 72-cell pad)
+//! the `cell` crate's per-pad-sample work was 53 % — the patch query of each sample
+//! in reach ≈ 20 % (`cell::sander::SanderContact::evaluate_tracking`: the
+//! out-of-round surface's second-order model with the four waves evaluated afresh,
+//! ≈ 400 instructions a sample, a third of them the waves' sines), the exact queries
+//! that remain near the flat's edge and the rim's corner ≈ 6 %, the mechanics
+//! (pressure, friction, moments, removal) ≈ 27 % — then the plant 23 %, the
+//! kinematics 8 %, the sensor 5 %, the log 4 %. From 6.30 G: the pad's layout
+//! (−1.1 G: 72 unsplit cells instead of 64 with their fronts split 2×2, more accurate
+//! on the wall, see `cell::sander::PadModel`), whole-program optimisation (−0.25 G),
+//! the log's formatting (−0.23 G), the JR3's paired noise, the plant's sparse coupling
+//! products and smaller things (−0.1 G), the CPU's own instructions (−0.91 G). The
+//! 4 µs step would need the contact step's instructions cut about threefold.
 
 #![warn(missing_docs)]
 
