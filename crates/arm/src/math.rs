@@ -6,7 +6,10 @@
 //! the argument once (Cody–Waite, π/2 split in three parts, exact for
 //! |x| < 2¹⁹·π/2) and evaluates both fdlibm-style minimax kernels on [−π/4, π/4],
 //! whose published coefficients give errors below one unit in the last place.
-//! Larger arguments fall back to libm. [`atan2`] reduces to `atan(t)`, `t ∈ [0, 1]`,
+//! Larger arguments fall back to libm; [`sin_cos_moderate`] is the same pair without
+//! that branch, so that [`sin_cos_array`] over an array of angles runs several lanes
+//! at a time (four with AVX2: the true bowl's sixteen waviness phases of a four-lane
+//! surface query take about 22 instructions an angle). [`atan2`] reduces to `atan(t)`, `t ∈ [0, 1]`,
 //! then to `atan(cₖ) + atan(u)` with `cₖ = k/16` (exact in binary, `atan(cₖ)`
 //! tabulated) and `u = (t − cₖ)/(1 + t cₖ)`, `|u| < 1/32`, where the Taylor series to
 //! u¹¹ is already accurate to 1e-20.
@@ -82,16 +85,30 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() >= FAST_LIMIT {
         return x.sin_cos();
     }
-    let k = round_to_nearest(x * FRAC_2_PI);
-    let mut r = ((x - k * PIO2_1) - k * PIO2_2) - k * (PIO2_3 + PIO2_3T);
-    if k != 0.0 && r.abs() < SNAP_RAD {
-        r = 0.0;
-    }
+    sin_cos_moderate(x)
+}
+
+/// [`sin_cos`] without its libm fallback, for loops over arrays of angles: no branch,
+/// so the compiler can run such a loop several lanes at a time. The same bits as
+/// [`sin_cos`] for |x| < 8·10⁵ rad; beyond, the reduction loses accuracy gradually,
+/// and far beyond 2⁵¹ rad the pair is meaningless; NaN and infinities give NaN.
+#[inline(always)]
+pub fn sin_cos_moderate(x: f64) -> (f64, f64) {
+    // k = round(2x/π); the biased sum's low significand bits are k mod 2⁵¹ (two's
+    // complement), which give the quadrant without a float-to-integer conversion.
+    let biased = x * FRAC_2_PI + ROUND_MAGIC;
+    let k = biased - ROUND_MAGIC;
+    let r = ((x - k * PIO2_1) - k * PIO2_2) - k * (PIO2_3 + PIO2_3T);
+    let r = if k != 0.0 && r.abs() < SNAP_RAD {
+        0.0
+    } else {
+        r
+    };
     let (s, c) = (kernel_sin(r), kernel_cos(r));
     // Quadrant q = k mod 4 maps (sin r, cos r) to (s, c), (c, −s), (−s, −c), (−c, s).
-    // Done with bit selects and sign flips: joint angles fall in random quadrants,
-    // and a mispredicted branch per angle costs more than the kernels.
-    let q = k as i64 as u64;
+    // Done with bit selects and sign flips: angles fall in random quadrants, and a
+    // mispredicted branch per angle costs more than the kernels.
+    let q = biased.to_bits();
     let odd = (q & 1).wrapping_neg();
     let (sb, cb) = (s.to_bits(), c.to_bits());
     let u = (sb & !odd) | (cb & odd);
@@ -99,6 +116,18 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let sin_sign = ((q >> 1) & 1) << 63;
     let cos_sign = ((q.wrapping_add(1) >> 1) & 1) << 63;
     (f64::from_bits(u ^ sin_sign), f64::from_bits(v ^ cos_sign))
+}
+
+/// [`sin_cos_moderate`] of each element of `x` (rad): `(sines, cosines)`, as one loop
+/// without branches that the compiler vectorises.
+#[inline(always)]
+pub fn sin_cos_array<const M: usize>(x: &[f64; M]) -> ([f64; M], [f64; M]) {
+    let mut s = [0.0; M];
+    let mut c = [0.0; M];
+    for j in 0..M {
+        (s[j], c[j]) = sin_cos_moderate(x[j]);
+    }
+    (s, c)
 }
 
 /// atan(k/16) for k = 0..=16, each the double nearest the exact value.
@@ -233,6 +262,37 @@ mod tests {
         assert_eq!(sin_cos(1e7), 1e7f64.sin_cos());
         let (s, c) = sin_cos(f64::NAN);
         assert!(s.is_nan() && c.is_nan());
+    }
+
+    /// Property: the branch-free pair is [`sin_cos`] bit for bit below the libm
+    /// fallback's limit (quadrant boundaries and the snap to exact values included),
+    /// the array form is the element-wise pair, and non-finite angles give NaN.
+    #[test]
+    fn moderate_pair_is_the_fast_pair_without_its_branch() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        for i in 0..100_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
+            let x = (unit - 0.5) * 2.0 * 10f64.powi(i % 6) * 0.79;
+            assert_eq!(sin_cos_moderate(x), sin_cos(x), "{x:e}");
+        }
+        for k in -64..=64 {
+            for d in [-1e-15, -1e-16, 0.0, 1e-16, 1e-15] {
+                let x = k as f64 * std::f64::consts::FRAC_PI_2 + d;
+                assert_eq!(sin_cos_moderate(x), sin_cos(x), "{k} {d:e}");
+            }
+        }
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let (s, c) = sin_cos_moderate(x);
+            assert!(s.is_nan() && c.is_nan());
+        }
+        let x = [-123.4, -0.3, 0.0, 7.7, 150.25, 1e-300, -5e5];
+        let (s, c) = sin_cos_array(&x);
+        for j in 0..x.len() {
+            assert_eq!((s[j], c[j]), sin_cos(x[j]));
+        }
     }
 
     #[test]

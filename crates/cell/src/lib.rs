@@ -31,7 +31,6 @@ pub mod removal;
 pub use arm::rng;
 pub mod sander;
 pub mod sensor;
-mod trig;
 pub mod true_bowl;
 pub mod wood;
 

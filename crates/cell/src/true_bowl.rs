@@ -53,13 +53,13 @@
 use std::f64::consts::TAU;
 
 use arm::Pose;
+use arm::math::sin_cos_array;
 use nalgebra::{Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::bowl::{BowlSurface, QUERY_LANES, SurfacePatch, SurfaceSample, revolution_hessian};
 use crate::error::{CellError, finite, in_range, non_negative};
 use crate::profile::{BowlDimensions, BowlProfile, ProfileFoot, ProfileSegment};
 use crate::rng::SplitMix64;
-use crate::trig::sin_cos_array;
 use crate::wood::{WoodGrain, WoodProperties};
 
 /// Number of plane waves in the waviness texture.

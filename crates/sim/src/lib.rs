@@ -28,9 +28,9 @@
 //!
 //! | scene | per step | baseline x86-64 build | the 64-cell refined pad | before surface patches |
 //! | --- | --- | --- | --- | --- |
-//! | pad tilted 10° on the wall, 100 N, 0.4 ms step | 72 k | 91 k | 108 k | 134 k |
-//! | pad flat on the bottom, every cell pressed | 85 k | 111 k | 104 k (64 cells) | 112 k |
-//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 3.75 G in all | 4.66 G | 6.30 G (6.06 G with LTO) | 7.13 G |
+//! | pad tilted 10° on the wall, 100 N, 0.4 ms step | 71.5 k | 91 k | 108 k | 134 k |
+//! | pad flat on the bottom, every cell pressed | 84 k | 111 k | 104 k (64 cells) | 112 k |
+//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 3.71 G in all | 4.66 G | 6.30 G (6.06 G with LTO) | 7.13 G |
 //!
 //! The same run without a bowl (`--set tool.kind=none`, the same plan) takes 1.65 G:
 //! the plant, sensor, controller and log are 44 % of a run (the mass matrix alone
@@ -46,7 +46,9 @@
 //! (−1.1 G: 72 unsplit cells instead of 64 with their fronts split 2×2, more accurate
 //! on the wall, see `cell::sander::PadModel`), whole-program optimisation (−0.25 G),
 //! the log's formatting (−0.23 G), the JR3's paired noise, the plant's sparse coupling
-//! products and smaller things (−0.1 G), the CPU's own instructions (−0.91 G). The
+//! products and smaller things (−0.1 G), the CPU's own instructions (−0.91 G), and the
+//! waviness's sines from `arm::math::sin_cos_array`, vectorised, instead of a table
+//! (−0.04 G). The
 //! 4 µs step would need the contact step's instructions cut about threefold.
 
 #![warn(missing_docs)]
