@@ -48,8 +48,8 @@
 //! the log's formatting (−0.23 G), the JR3's paired noise, the plant's sparse coupling
 //! products and smaller things (−0.1 G), the CPU's own instructions (−0.91 G), and the
 //! waviness's sines from `arm::math::sin_cos_array`, vectorised, instead of a table
-//! (−0.04 G). The
-//! 4 µs step would need the contact step's instructions cut about threefold.
+//! (−0.04 G). The 4 µs step would need the contact step's instructions cut about
+//! threefold.
 
 #![warn(missing_docs)]
 
