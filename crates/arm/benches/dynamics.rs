@@ -61,6 +61,14 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let (q, _, _) = &xs[next()];
             let q = black_box(q);
+            let angles: [f64; 6] = std::array::from_fn(|i| q[i]);
+            black_box(arm::math::sin_cos_array(&angles))
+        })
+    });
+    g.bench_function("six libm sin_cos (for comparison)", |b| {
+        b.iter(|| {
+            let (q, _, _) = &xs[next()];
+            let q = black_box(q);
             black_box(std::array::from_fn::<_, 6, _>(|i| q[i].sin_cos()))
         })
     });

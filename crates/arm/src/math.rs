@@ -6,10 +6,10 @@
 //! the argument once (Cody–Waite, π/2 split in three parts, exact for
 //! |x| < 2¹⁹·π/2) and evaluates both fdlibm-style minimax kernels on [−π/4, π/4],
 //! whose published coefficients give errors below one unit in the last place.
-//! Larger arguments fall back to libm; [`sin_cos_moderate`] is the same pair without
-//! that branch, so that [`sin_cos_array`] over an array of angles runs several lanes
-//! at a time (four with AVX2: the true bowl's sixteen waviness phases of a four-lane
-//! surface query take about 22 instructions an angle). [`atan2`] reduces to `atan(t)`, `t ∈ [0, 1]`,
+//! Larger arguments fall back to libm; [`sin_cos_array`] gives the same pairs for an
+//! array of angles, several lanes at a time when all are moderate (four with AVX2:
+//! the true bowl's sixteen waviness phases of a four-lane surface query, the six joint
+//! angles of the dynamics). [`atan2`] reduces to `atan(t)`, `t ∈ [0, 1]`,
 //! then to `atan(cₖ) + atan(u)` with `cₖ = k/16` (exact in binary, `atan(cₖ)`
 //! tabulated) and `u = (t − cₖ)/(1 + t cₖ)`, `|u| < 1/32`, where the Taylor series to
 //! u¹¹ is already accurate to 1e-20.
@@ -93,7 +93,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// [`sin_cos`] for |x| < 8·10⁵ rad; beyond, the reduction loses accuracy gradually,
 /// and far beyond 2⁵¹ rad the pair is meaningless; NaN and infinities give NaN.
 #[inline(always)]
-pub fn sin_cos_moderate(x: f64) -> (f64, f64) {
+fn sin_cos_moderate(x: f64) -> (f64, f64) {
     // k = round(2x/π); the biased sum's low significand bits are k mod 2⁵¹ (two's
     // complement), which give the quadrant without a float-to-integer conversion.
     let biased = x * FRAC_2_PI + ROUND_MAGIC;
@@ -118,14 +118,36 @@ pub fn sin_cos_moderate(x: f64) -> (f64, f64) {
     (f64::from_bits(u ^ sin_sign), f64::from_bits(v ^ cos_sign))
 }
 
-/// [`sin_cos_moderate`] of each element of `x` (rad): `(sines, cosines)`, as one loop
-/// without branches that the compiler vectorises.
+/// [`sin_cos`] of each element of `x` (rad), bit for bit: `(sines, cosines)`. The pair
+/// without its libm branch runs over the array in one loop the compiler vectorises;
+/// an array with an angle beyond the fallback's limit (or NaN) is then redone angle
+/// by angle.
 #[inline(always)]
 pub fn sin_cos_array<const M: usize>(x: &[f64; M]) -> ([f64; M], [f64; M]) {
     let mut s = [0.0; M];
     let mut c = [0.0; M];
+    // The test rides along in the vectorised loop (`&`, no early exit; NaN fails it);
+    // the rare array that fails it is redone angle by angle.
+    let mut moderate = true;
     for j in 0..M {
         (s[j], c[j]) = sin_cos_moderate(x[j]);
+        moderate &= x[j].abs() < FAST_LIMIT;
+    }
+    if !moderate {
+        return sin_cos_each(x);
+    }
+    (s, c)
+}
+
+/// [`sin_cos`] angle by angle: [`sin_cos_array`]'s path for arrays beyond the limit,
+/// out of line so that the common path stays a short vectorised loop.
+#[cold]
+#[inline(never)]
+fn sin_cos_each<const M: usize>(x: &[f64; M]) -> ([f64; M], [f64; M]) {
+    let mut s = [0.0; M];
+    let mut c = [0.0; M];
+    for j in 0..M {
+        (s[j], c[j]) = sin_cos(x[j]);
     }
     (s, c)
 }
@@ -266,7 +288,8 @@ mod tests {
 
     /// Property: the branch-free pair is [`sin_cos`] bit for bit below the libm
     /// fallback's limit (quadrant boundaries and the snap to exact values included),
-    /// the array form is the element-wise pair, and non-finite angles give NaN.
+    /// non-finite angles give NaN, and the array form is the element-wise pair for any
+    /// angles.
     #[test]
     fn moderate_pair_is_the_fast_pair_without_its_branch() {
         let mut state = 0x9e37_79b9_7f4a_7c15_u64;
@@ -292,6 +315,17 @@ mod tests {
         let (s, c) = sin_cos_array(&x);
         for j in 0..x.len() {
             assert_eq!((s[j], c[j]), sin_cos(x[j]));
+        }
+        // One angle beyond the limit (or NaN) sends the whole array through libm's
+        // fallback where needed: still the element-wise pairs.
+        for odd in [1e7, -3e9, f64::NAN, f64::INFINITY] {
+            let x = [0.5, odd, -2.0];
+            let (s, c) = sin_cos_array(&x);
+            for j in 0..x.len() {
+                let (es, ec) = sin_cos(x[j]);
+                assert!(s[j].to_bits() == es.to_bits() || (s[j].is_nan() && es.is_nan()));
+                assert!(c[j].to_bits() == ec.to_bits() || (c[j].is_nan() && ec.is_nan()));
+            }
         }
     }
 

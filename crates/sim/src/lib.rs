@@ -28,14 +28,13 @@
 //!
 //! | scene | per step | baseline x86-64 build | the 64-cell refined pad | before surface patches |
 //! | --- | --- | --- | --- | --- |
-//! | pad tilted 10° on the wall, 100 N, 0.4 ms step | 71.5 k | 91 k | 108 k | 134 k |
+//! | pad tilted 10° on the wall, 100 N, 0.4 ms step | 71 k | 91 k | 108 k | 134 k |
 //! | pad flat on the bottom, every cell pressed | 84 k | 111 k | 104 k (64 cells) | 112 k |
-//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 3.71 G in all | 4.66 G | 6.30 G (6.06 G with LTO) | 7.13 G |
+//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 3.66 G in all | 4.66 G | 6.30 G (6.06 G with LTO) | 7.13 G |
 //!
-//! The same run without a bowl (`--set tool.kind=none`, the same plan) takes 1.65 G:
-//! the plant, sensor, controller and log are 44 % of a run (the mass matrix alone
-//! 6.5 %, libm's sines of the plant's joint angles 4 %), the bowl and the pad's
-//! contact the other 56 %. Of the baseline build's run (2026-12-18, the 72-cell pad)
+//! The same run without a bowl (`--set tool.kind=none`, the same plan) takes 1.57 G:
+//! the plant, sensor, controller and log are 43 % of a run (the mass matrix alone
+//! 6.6 %), the bowl and the pad's contact the other 57 %. Of the baseline build's run (2026-12-18, the 72-cell pad)
 //! the `cell` crate's per-pad-sample work was 53 % — the patch query of each sample
 //! in reach ≈ 20 % (`cell::sander::SanderContact::evaluate_tracking`: the
 //! out-of-round surface's second-order model with the four waves evaluated afresh,
@@ -47,8 +46,8 @@
 //! on the wall, see `cell::sander::PadModel`), whole-program optimisation (−0.25 G),
 //! the log's formatting (−0.23 G), the JR3's paired noise, the plant's sparse coupling
 //! products and smaller things (−0.1 G), the CPU's own instructions (−0.91 G), and the
-//! waviness's sines from `arm::math::sin_cos_array`, vectorised, instead of a table
-//! (−0.04 G). The 4 µs step would need the contact step's instructions cut about
+//! sines of the waviness (instead of a table) and of the plant's joint angles (instead
+//! of libm's) from `arm::math::sin_cos_array`, vectorised (−0.09 G). The 4 µs step would need the contact step's instructions cut about
 //! threefold.
 
 #![warn(missing_docs)]

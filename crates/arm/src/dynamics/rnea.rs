@@ -26,15 +26,13 @@ use crate::model::{JOINT_COUNT, JointVector};
 /// wrapping is needed). Computed once per call and shared by the passes that need it.
 pub(crate) type Trig = [(f64, f64); JOINT_COUNT];
 
-/// libm's `sin_cos` (glibc's `sincos`): measured side by side on this project's VM, it
-/// made RNEA and CRBA about 15 % faster than the kinematics' libm-free
-/// [`sin_cos`](crate::math::sin_cos), although it executes slightly more instructions.
+/// The six angles' pairs in one branch-free loop ([`crate::math::sin_cos_array`]),
+/// which the compiler vectorises where the CPU has AVX2.
 #[inline(always)]
 pub(crate) fn trig(d: &ArmDynamics, q: &JointVector) -> Trig {
-    std::array::from_fn(|i| {
-        let (s, c) = (q[i] + d.joints[i].offset_rad).sin_cos();
-        (c, s)
-    })
+    let theta: [f64; JOINT_COUNT] = std::array::from_fn(|i| q[i] + d.joints[i].offset_rad);
+    let (s, c) = crate::math::sin_cos_array(&theta);
+    std::array::from_fn(|i| (c[i], s[i]))
 }
 
 /// ⁱ⁻¹Rᵢ = Rx(α)·Rz(θ) = [[cθ, −sθ, 0], [cα sθ, cα cθ, −sα], [sα sθ, sα cθ, cα]].
