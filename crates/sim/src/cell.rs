@@ -13,7 +13,8 @@
 //!    Preston removal map, and its reaction loads the chuck, which reports the first slip.
 //!    Evaluating the contact at the midpoint makes its impulse second-order accurate
 //!    (a kick-drift scheme for the contact stiffness).
-//! 3. Drives and links advance to `t_{n+1}` ([`crate::plant::step`]).
+//! 3. Drives and links advance to `t_{n+1}` ([`crate::plant::step_with_inertia`], with
+//!    the links' `M(q)` rebuilt every [`SimConfig::inertia_refresh_s`]).
 //! 4. The JR3 samples at `t_n + h/2` ([`crate::sensor`]): the tool's twist there,
 //!    `J (q̇ + q̇')/2`, its rate `J (q̇' − q̇)/h + J̇ q̇` (J̇ from the previous step's
 //!    Jacobian), and the contact wrench of step 2. A reading is thus at most `h/2` old.
@@ -39,7 +40,7 @@
 //! 62.5 µs it reads 16.97, 17.68, 17.89, 17.94, 17.96 N; 0.5 ms would pass the 2 %
 //! criterion with 1.2 %, but 0.25 ms leaves a margin for harsher scenes).
 
-use arm::dynamics::{ArmDynamics, DynamicModel, Wrench as ArmWrench, gravity_torques};
+use arm::dynamics::{ArmDynamics, DynamicModel, Wrench as ArmWrench, gravity_torques, mass_matrix};
 use arm::kinematics::jacobian_and_tool;
 use arm::model::{Frame, JOINT_COUNT, JointVector, SerialArm};
 use arm::motor::motor_pulses;
@@ -55,7 +56,7 @@ use nalgebra::{Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
 
 use crate::drive::{DriveModel, GearCompliance, PositionServo, a465_gears};
 use crate::error::{SimError, check_range};
-use crate::plant::{DriveInput, PlantState, StepReport, step};
+use crate::plant::{DriveInput, PlantState, StepReport, step_with_inertia};
 use crate::sensor::{SensorModel, SensorState};
 use crate::tool::{ContactTool, ToolConfig};
 
@@ -119,7 +120,20 @@ pub struct SimConfig {
     pub calibration: ForceCalibration,
     /// User joint angles the arm holds at t = 0 (position mode), rad.
     pub initial_joints: JointVector,
+    /// How often the links' joint-space inertia `M(q)` is rebuilt, s
+    /// ([`DEFAULT_INERTIA_REFRESH_S`]; 0: every step). Between rebuilds the plant steps
+    /// with the last one ([`crate::plant::step_with_inertia`]).
+    pub inertia_refresh_s: f64,
 }
+
+/// [`SimConfig::inertia_refresh_s`] of the thesis's cell, s: the control period. At the
+/// plan's joint-speed limit (0.62 rad/s) the joints turn 1.2 mrad in 2 ms and `M`
+/// changes by about 0.1 %. Against rebuilding it every step, a pressed sander's force
+/// RMSE moves by 0.05 % (`tests/step_halving.rs`, held below 0.5 %), a fast servo move's
+/// link angles by 1.1e-5 rad (`tests/plant.rs`), the default `bowlsand run`'s RMSEs not
+/// in their second decimal; the mass matrix, 6.5 % of a run's instructions when built
+/// every step, then costs a fifth of that.
+pub const DEFAULT_INERTIA_REFRESH_S: f64 = 0.002;
 
 impl SimConfig {
     /// The thesis's cell: A465 with the assumed preset, sander, the nominal bowl of DESIGN
@@ -136,6 +150,7 @@ impl SimConfig {
             seed,
             physics_step_s: DEFAULT_STEP_S,
             initial_joints: ready,
+            inertia_refresh_s: DEFAULT_INERTIA_REFRESH_S,
             arm,
             dynamics: DynamicModel::crs_a465(),
             gears: a465_gears(),
@@ -220,8 +235,12 @@ pub struct SimCell {
     sensor_model: SensorModel,
     sensor_in_tool: Frame,
     coupling_inverse_t: nalgebra::Matrix6<f64>,
+    /// Steps between rebuilds of `inertia`.
+    inertia_every: u64,
     // State.
     plant: PlantState,
+    /// The links' `M(q)` at the last rebuild, kg·m².
+    inertia: nalgebra::Matrix6<f64>,
     steps: u64,
     command: ArmCommand,
     contact: Option<Contact>,
@@ -244,6 +263,14 @@ impl SimCell {
             1e-3,
             "a finite number in [1e-6, 1e-3] s",
         )?;
+        let refresh = check_range(
+            || "inertia refresh interval (s)".into(),
+            config.inertia_refresh_s,
+            0.0,
+            0.01,
+            "a finite number in [0, 0.01] s",
+        )?;
+        let inertia_every = ((refresh / h).round() as u64).max(1);
         let arm = config.arm.with_tool(config.tool.tool_from_flange);
         let model = DynamicModel {
             payload: config.tool.payload(),
@@ -346,7 +373,9 @@ impl SimCell {
             drives,
             sensor_model,
             sensor_in_tool,
+            inertia_every,
             plant,
+            inertia: nalgebra::Matrix6::identity(),
             steps: 0,
             command: ArmCommand::Position(q_ref),
             contact: Some(contact),
@@ -582,12 +611,16 @@ impl SimCell {
             }
         };
         let external = (self.contact.is_some() && self.bowl.is_some()).then_some(&external);
-        let report = step(
+        if self.steps % self.inertia_every == 0 {
+            self.inertia = mass_matrix(&self.dynamics, &self.plant.q)?;
+        }
+        let report = step_with_inertia(
             &self.dynamics,
             &self.drives,
             &mut self.plant,
             &input,
             external,
+            &self.inertia,
             h,
         )?;
         if report.saturated != 0 {

@@ -61,7 +61,8 @@ pub mod sensor;
 pub mod tool;
 
 pub use crate::cell::{
-    BowlSource, DEFAULT_STEP_S, SimCell, SimConfig, SimEvents, StepProbe, Workpiece,
+    BowlSource, DEFAULT_INERTIA_REFRESH_S, DEFAULT_STEP_S, SimCell, SimConfig, SimEvents,
+    StepProbe, Workpiece,
 };
 pub use drive::{DriveModel, GearCompliance, PositionServo, a465_gears};
 pub use error::SimError;

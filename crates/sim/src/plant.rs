@@ -31,10 +31,17 @@
 //! The contact stays explicit: its stiffest direction (the pad pressed along its axis,
 //! ≈ 45 N/mm in series with the arm) oscillates near 30 Hz, far inside the explicit limit.
 //!
+//! [`step_with_inertia`] takes `M` from the caller instead: [`crate::SimCell`] rebuilds
+//! it every [`crate::SimConfig::inertia_refresh_s`] (2 ms) rather than every step,
+//! since over 2 ms at the plan's 0.62 rad/s the joints turn by 1.2 mrad and `M` changes
+//! by about 0.1 % (the bias, with the velocity terms and gravity, is still evaluated
+//! every step).
+//!
 //! Allocation-free; everything lives on the stack.
 
-use arm::dynamics::{ArmDynamics, Effects, Wrench, inertia_and_bias};
+use arm::dynamics::{ArmDynamics, Effects, Wrench, inertia_and_bias, inverse_dynamics};
 use arm::model::{JOINT_COUNT, JointVector};
+use nalgebra::Matrix6;
 
 use crate::drive::DriveModel;
 use crate::error::SimError;
@@ -91,12 +98,52 @@ pub fn step(
     external: Option<&Wrench>,
     h: f64,
 ) -> Result<StepReport, SimError> {
-    let link_only = Effects {
-        gravity: true,
-        rotor_inertia: false,
-        friction: false,
-    };
-    let (m, bias) = inertia_and_bias(dynamics, &state.q, &state.v, link_only, external)?;
+    let (m, bias) = inertia_and_bias(dynamics, &state.q, &state.v, LINKS_ONLY, external)?;
+    advance(drives, state, input, &m, &bias, h)
+}
+
+/// [`step`] with the links' joint-space inertia `m` (kg·m², rigid links without rotors,
+/// as [`arm::dynamics::mass_matrix`] gives it) supplied by the caller, for a caller that
+/// rebuilds it less often than every step (module docs); the bias is evaluated here.
+pub fn step_with_inertia(
+    dynamics: &ArmDynamics,
+    drives: &DriveModel,
+    state: &mut PlantState,
+    input: &DriveInput,
+    external: Option<&Wrench>,
+    m: &Matrix6<f64>,
+    h: f64,
+) -> Result<StepReport, SimError> {
+    let bias = inverse_dynamics(
+        dynamics,
+        &state.q,
+        &state.v,
+        &JointVector::zeros(),
+        LINKS_ONLY,
+        external,
+    )?;
+    advance(drives, state, input, m, &bias, h)
+}
+
+/// The links' rigid bodies and gravity: rotor inertia and friction sit on the motor
+/// side of the gear springs, in the drives.
+const LINKS_ONLY: Effects = Effects {
+    gravity: true,
+    rotor_inertia: false,
+    friction: false,
+};
+
+/// The step of the module docs with the links' inertia `m` and bias `bias` at the
+/// step's start.
+#[inline(always)]
+fn advance(
+    drives: &DriveModel,
+    state: &mut PlantState,
+    input: &DriveInput,
+    m: &Matrix6<f64>,
+    bias: &JointVector,
+    h: f64,
+) -> Result<StepReport, SimError> {
     let c = &drives.coupling_rows;
     let cq = c.mul(&state.q);
     let mut alpha = JointVector::zeros();

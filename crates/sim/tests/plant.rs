@@ -244,6 +244,47 @@ fn position_mode_reaches_its_set_points() {
 }
 
 #[test]
+fn holding_the_inertia_for_2_ms_tracks_rebuilding_it_every_step() {
+    // Protects `SimConfig::inertia_refresh_s`: every joint stepped at once by 0.02–0.06
+    // rad under the arm's own servo, whose response peaks near 2 rad/s (three times the
+    // plan's joint-speed limit), with M(q) rebuilt every 2 ms and every step: the link
+    // angles stay within 2e-5 rad of each other (measured 1.1e-5) and the speeds within
+    // 0.2 % of the peak (0.16 %). The difference grows with the square of the speed
+    // (8.6e-4 rad for the 0.6 rad step of `position_mode_reaches_its_set_points`, whose
+    // wrist peaks at 15 rad/s, five times the A465's rating).
+    let run = |refresh: f64| {
+        let mut config = no_bowl(1);
+        config.inertia_refresh_s = refresh;
+        let mut cell = SimCell::new(&config).unwrap();
+        let target =
+            cell.arm().ready_position() + JointVector::new(0.03, -0.025, 0.02, 0.04, -0.03, 0.06);
+        cell.send(&ArmCommand::Position(target)).unwrap();
+        let mut out = Vec::new();
+        for k in 1..=500 {
+            cell.wait_until(k as f64 * 2e-3);
+            out.push((cell.plant_state().q, cell.plant_state().v));
+        }
+        out
+    };
+    let (held, fresh) = (run(sim::DEFAULT_INERTIA_REFRESH_S), run(0.0));
+    let (mut dq, mut dv, mut vmax) = (0.0f64, 0.0f64, 0.0f64);
+    for ((qa, va), (qb, vb)) in held.iter().zip(&fresh) {
+        dq = dq.max((qa - qb).amax());
+        dv = dv.max((va - vb).amax());
+        vmax = vmax.max(vb.amax());
+    }
+    println!("largest |Δq| {dq:e} rad, |Δq̇| {dv:e} rad/s (peak speed {vmax:.2} rad/s)");
+    assert!(vmax > 1.0, "the move must be fast: {vmax}");
+    assert!(dq < 2e-5, "link angles differ by {dq:e} rad");
+    assert!(dv < 2e-3 * vmax, "link speeds differ by {dv:e} rad/s");
+    // A refresh interval outside [0, 0.01] s is refused by name.
+    let mut bad = no_bowl(1);
+    bad.inertia_refresh_s = -1.0;
+    let err = SimCell::new(&bad).unwrap_err().to_string();
+    assert!(err.contains("inertia refresh"), "{err}");
+}
+
+#[test]
 fn amplifiers_saturate_at_10_volts() {
     // Protects voltage saturation: the hw layer refuses > 10 V, and the position servo's
     // drive torque never exceeds |K r|·10 V, so a big step is acceleration-limited.
