@@ -26,15 +26,15 @@
 //! README). The build targets the building CPU (`.cargo/config.toml`; AVX2 here),
 //! which computes the same bits as a baseline x86-64 build with fewer instructions:
 //!
-//! | scene | per step | baseline x86-64 build | the 64-cell refined pad | before surface patches |
+//! | scene | per step | at c439cfe, baseline x86-64 build | the 64-cell refined pad | before surface patches |
 //! | --- | --- | --- | --- | --- |
-//! | pad tilted 10° on the wall, 100 N, 0.4 ms step | 71 k | 91 k | 108 k | 134 k |
-//! | pad flat on the bottom, every cell pressed | 84 k | 111 k | 104 k (64 cells) | 112 k |
-//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 3.66 G in all | 4.66 G | 6.30 G (6.06 G with LTO) | 7.13 G |
+//! | pad tilted 10° on the wall, 100 N, 0.4 ms step | 69 k | 91 k | 108 k | 134 k |
+//! | pad flat on the bottom, every cell pressed | 82 k | 111 k | 104 k (64 cells) | 112 k |
+//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 3.42 G in all | 4.66 G | 6.30 G (6.06 G with LTO) | 7.13 G |
 //!
-//! The same run without a bowl (`--set tool.kind=none`, the same plan) takes 1.57 G:
-//! the plant, sensor, controller and log are 43 % of a run (the mass matrix alone
-//! 6.6 %), the bowl and the pad's contact the other 57 %. Of the baseline build's run (2026-12-18, the 72-cell pad)
+//! The same run without a bowl (`--set tool.kind=none`, the same plan) takes 1.34 G:
+//! the plant, sensor, controller and log are 39 % of a run, the bowl and the pad's
+//! contact the other 61 %. Of the baseline build's run (2026-12-18, the 72-cell pad)
 //! the `cell` crate's per-pad-sample work was 53 % — the patch query of each sample
 //! in reach ≈ 20 % (`cell::sander::SanderContact::evaluate_tracking`: the
 //! out-of-round surface's second-order model with the four waves evaluated afresh,
@@ -47,8 +47,11 @@
 //! the log's formatting (−0.23 G), the JR3's paired noise, the plant's sparse coupling
 //! products and smaller things (−0.1 G), the CPU's own instructions (−0.91 G), and the
 //! sines of the waviness (instead of a table) and of the plant's joint angles (instead
-//! of libm's) from `arm::math::sin_cos_array`, vectorised (−0.09 G). The 4 µs step would need the contact step's instructions cut about
-//! threefold.
+//! of libm's) from `arm::math::sin_cos_array`, vectorised (−0.09 G), and the links' mass
+//! matrix rebuilt every 2 ms instead of every step (−0.25 G,
+//! [`SimConfig::inertia_refresh_s`]). The 4 µs step would need the contact step's
+//! wall time cut about threefold; its instructions are already fewer than MuJoCo's
+//! tool-in-bowl step's (69 k for 72 pad cells against 84–93 k for 4–4.6 contacts).
 
 #![warn(missing_docs)]
 
