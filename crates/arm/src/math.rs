@@ -242,15 +242,23 @@ mod tests {
 
     /// Property: `round_to_nearest` is `f64::round_ties_even` below 2⁵¹, ties
     /// included, and keeps NaN.
-    #[test]
-    fn round_to_nearest_is_round_ties_even() {
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        for i in 0..100_000 {
+    /// Uniform deviates in [−0.5, 0.5) from an xorshift64 generator seeded with `state`.
+    fn centred_units(mut state: u64) -> impl Iterator<Item = f64> {
+        std::iter::repeat_with(move || {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
-            let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
-            let x = (unit - 0.5) * 2f64.powi(i % 52);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        })
+    }
+
+    #[test]
+    fn round_to_nearest_is_round_ties_even() {
+        for (i, unit) in centred_units(0x2545_f491_4f6c_dd1d)
+            .take(100_000)
+            .enumerate()
+        {
+            let x = unit * 2f64.powi(i as i32 % 52);
             assert_eq!(round_to_nearest(x), x.round_ties_even(), "{x:e}");
         }
         for x in [0.5, 1.5, 2.5, -0.5, -2.5, 1_125_899_906_842_624.5] {
@@ -292,13 +300,11 @@ mod tests {
     /// angles.
     #[test]
     fn moderate_pair_is_the_fast_pair_without_its_branch() {
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        for i in 0..100_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
-            let x = (unit - 0.5) * 2.0 * 10f64.powi(i % 6) * 0.79;
+        for (i, unit) in centred_units(0x9e37_79b9_7f4a_7c15)
+            .take(100_000)
+            .enumerate()
+        {
+            let x = unit * 2.0 * 10f64.powi(i as i32 % 6) * 0.79;
             assert_eq!(sin_cos_moderate(x), sin_cos(x), "{x:e}");
         }
         for k in -64..=64 {
