@@ -42,7 +42,7 @@ impl SplitMix64 {
         // 1 − u is in (0, 1], so the logarithm is finite.
         let u1 = 1.0 - self.next_f64();
         let u2 = self.next_f64();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        (-2.0 * u1.ln()).sqrt() * crate::math::sin_cos(std::f64::consts::TAU * u2).1
     }
 
     /// Two independent standard normal deviates (both of a Box–Muller pair).
@@ -50,7 +50,8 @@ impl SplitMix64 {
         let u1 = 1.0 - self.next_f64();
         let u2 = self.next_f64();
         let r = (-2.0 * u1.ln()).sqrt();
-        let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
+        // arm's pair: within an ulp of libm's, without its call.
+        let (s, c) = crate::math::sin_cos(std::f64::consts::TAU * u2);
         (r * c, r * s)
     }
 

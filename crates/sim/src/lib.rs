@@ -30,7 +30,7 @@
 //! | --- | --- | --- | --- | --- |
 //! | pad tilted 10° on the wall, 100 N, 0.4 ms step | 69 k | 91 k | 108 k | 134 k |
 //! | pad flat on the bottom, every cell pressed | 82 k | 111 k | 104 k (64 cells) | 112 k |
-//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 3.42 G in all | 4.66 G | 6.30 G (6.06 G with LTO) | 7.13 G |
+//! | `bowlsand run` (55 s at 0.4 ms, logs and figures) | 3.39 G in all | 4.66 G | 6.30 G (6.06 G with LTO) | 7.13 G |
 //!
 //! The same run without a bowl (`--set tool.kind=none`, the same plan) takes 1.34 G:
 //! the plant, sensor, controller and log are 39 % of a run, the bowl and the pad's
@@ -49,7 +49,8 @@
 //! sines of the waviness (instead of a table) and of the plant's joint angles (instead
 //! of libm's) from `arm::math::sin_cos_array`, vectorised (−0.09 G), and the links' mass
 //! matrix rebuilt every 2 ms instead of every step (−0.25 G,
-//! [`SimConfig::inertia_refresh_s`]). The 4 µs step would need the contact step's
+//! [`SimConfig::inertia_refresh_s`]), the JR3 noise's Box–Muller sines without libm
+//! (−0.02 G). The 4 µs step would need the contact step's
 //! wall time cut about threefold; its instructions are already fewer than MuJoCo's
 //! tool-in-bowl step's (69 k for 72 pad cells against 84–93 k for 4–4.6 contacts).
 
