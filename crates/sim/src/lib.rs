@@ -50,9 +50,9 @@
 //! of libm's) from `arm::math::sin_cos_array`, vectorised (−0.09 G), and the links' mass
 //! matrix rebuilt every 2 ms instead of every step (−0.25 G,
 //! [`SimConfig::inertia_refresh_s`]), the JR3 noise's Box–Muller sines without libm
-//! (−0.02 G). The 4 µs step would need the contact step's
-//! wall time cut about threefold; its instructions are already fewer than MuJoCo's
-//! tool-in-bowl step's (69 k for 72 pad cells against 84–93 k for 4–4.6 contacts).
+//! (−0.02 G). The 4 µs step would need the contact step's wall time (10–12 µs quiet)
+//! cut 2.5–3-fold; its instructions are already fewer than MuJoCo's tool-in-bowl
+//! step's (69 k for 72 pad cells against 84–93 k for 4–4.6 contacts).
 
 #![warn(missing_docs)]
 
