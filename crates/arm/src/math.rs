@@ -126,8 +126,7 @@ fn sin_cos_moderate(x: f64) -> (f64, f64) {
 pub fn sin_cos_array<const M: usize>(x: &[f64; M]) -> ([f64; M], [f64; M]) {
     let mut s = [0.0; M];
     let mut c = [0.0; M];
-    // The test rides along in the vectorised loop (`&`, no early exit; NaN fails it);
-    // the rare array that fails it is redone angle by angle.
+    // The test rides along in the vectorised loop (`&`, no early exit; NaN fails it).
     let mut moderate = true;
     for j in 0..M {
         (s[j], c[j]) = sin_cos_moderate(x[j]);
@@ -240,8 +239,6 @@ pub fn wrap_angle(angle: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// Property: `round_to_nearest` is `f64::round_ties_even` below 2⁵¹, ties
-    /// included, and keeps NaN.
     /// Uniform deviates in [−0.5, 0.5) from an xorshift64 generator seeded with `state`.
     fn centred_units(mut state: u64) -> impl Iterator<Item = f64> {
         std::iter::repeat_with(move || {
@@ -252,6 +249,8 @@ mod tests {
         })
     }
 
+    /// Property: `round_to_nearest` is `f64::round_ties_even` below 2⁵¹, ties
+    /// included, and keeps NaN.
     #[test]
     fn round_to_nearest_is_round_ties_even() {
         for (i, unit) in centred_units(0x2545_f491_4f6c_dd1d)

@@ -39,14 +39,12 @@ impl SplitMix64 {
     /// Standard normal deviate (Box–Muller; one of the pair is discarded so the
     /// generator carries no hidden cached value).
     pub fn normal(&mut self) -> f64 {
-        // 1 − u is in (0, 1], so the logarithm is finite.
-        let u1 = 1.0 - self.next_f64();
-        let u2 = self.next_f64();
-        (-2.0 * u1.ln()).sqrt() * crate::math::sin_cos(std::f64::consts::TAU * u2).1
+        self.normal_pair().0
     }
 
     /// Two independent standard normal deviates (both of a Box–Muller pair).
     pub fn normal_pair(&mut self) -> (f64, f64) {
+        // 1 − u is in (0, 1], so the logarithm is finite.
         let u1 = 1.0 - self.next_f64();
         let u2 = self.next_f64();
         let r = (-2.0 * u1.ln()).sqrt();

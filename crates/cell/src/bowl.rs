@@ -242,7 +242,7 @@ pub fn near_junction(profile: &BowlProfile, s: &SurfaceSample, reach: f64) -> bo
 /// sample `s`, 1/mm: `H = −(κ_m t_m t_mᵀ + κ_h t_h t_hᵀ)` with the meridian curvature
 /// `κ_m` ([`BowlProfile::wall_curvature`]) along `t_m = n × t_h` and the hoop curvature
 /// `κ_h = −n_r/r` along the horizontal tangent `t_h` (both positive where the cavity is
-/// concave; zero on the flat). `None` [`near_junction`].
+/// concave; zero on the flat). `None` where [`near_junction`] holds.
 pub fn revolution_hessian(
     profile: &BowlProfile,
     s: &SurfaceSample,
