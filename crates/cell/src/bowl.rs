@@ -192,6 +192,12 @@ pub trait BowlSurface {
     /// (bowl frame, mm).
     fn wood_at(&self, p: &Point3<f64>) -> WoodProperties;
 
+    /// Wood properties averaged over a pad cell's footprint around the surface point `p`
+    /// (bowl frame, mm); uniform wood needs no average.
+    fn wood_over(&self, p: &Point3<f64>, _footprint: &crate::wood::Footprint) -> WoodProperties {
+        self.wood_at(p)
+    }
+
     /// Pose of the bowl frame in the world (translation in mm).
     fn world_from_bowl(&self) -> &Pose;
 
@@ -213,6 +219,24 @@ pub trait BowlSurface {
         s.normal = t.transform_vector(&s.normal);
         s.closest = t.transform_point(&s.closest);
         s
+    }
+}
+
+/// True when the profile foot of the sample `s` lies within `reach` mm of the rim's
+/// square inner corner, or on the rim's pieces (its top and outer wall): where the
+/// surface has a kink, not just a jump in curvature as at the flat's edge.
+#[inline]
+pub fn near_rim_corner(profile: &BowlProfile, s: &SurfaceSample, reach: f64) -> bool {
+    match s.segment {
+        ProfileSegment::Flat => false,
+        ProfileSegment::Wall => {
+            let (dr, dz) = (
+                profile.rim_radius() - s.profile_r,
+                profile.depth() - s.profile_z,
+            );
+            dr * dr + dz * dz <= reach * reach
+        }
+        ProfileSegment::RimTop | ProfileSegment::OuterWall => true,
     }
 }
 
@@ -251,15 +275,62 @@ pub fn revolution_hessian(
     if near_junction(profile, s, reach) {
         return None;
     }
-    if s.segment != ProfileSegment::Wall {
-        return Some(Matrix3::zeros());
+    Some(match wall_curvatures(profile, s) {
+        Some(((k_m, t_m), (k_h, t_h))) => {
+            -(t_m * t_m.transpose() * k_m + t_h * t_h.transpose() * k_h)
+        }
+        None => Matrix3::zeros(),
+    })
+}
+
+/// The quadratic forms `(aᵀHa, bᵀHb)` of [`revolution_hessian`]'s `H` along two
+/// directions (bowl frame, unit), 1/mm, without the matrix: `−(κ_m (t_m·e)² + κ_h
+/// (t_h·e)²)` on the wall, 0 on the flat and the rim pieces (the rim's corner is a kink
+/// no curvature stands for). Per pad cell per step, so without a square root beyond the
+/// meridian curvature's: with `ρ = (x, y, 0)` the foot's horizontal offset,
+/// `t_h = (−y, x, 0)/|ρ|`, `t_m·e = t_h·(e × n)` and `κ_h = −n·ρ/|ρ|²`.
+#[inline]
+pub fn revolution_curvature_along(
+    profile: &BowlProfile,
+    s: &SurfaceSample,
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+) -> (f64, f64) {
+    let (x, y) = (s.closest.x, s.closest.y);
+    let r2 = x * x + y * y;
+    if s.segment != ProfileSegment::Wall || r2 <= 0.0 {
+        return (0.0, 0.0);
     }
-    let irc = 1.0 / (s.closest.x * s.closest.x + s.closest.y * s.closest.y).sqrt();
+    let inv_r2 = 1.0 / r2;
+    let k_m = profile.wall_curvature(s.profile_r, s.profile_z) * inv_r2;
+    let k_h = -(s.normal.x * x + s.normal.y * y) * inv_r2 * inv_r2;
+    let form = |e: &Vector3<f64>| {
+        let m = e.cross(&s.normal);
+        let (tm, th) = (x * m.y - y * m.x, x * e.y - y * e.x);
+        -(k_m * tm * tm + k_h * th * th)
+    };
+    (form(a), form(b))
+}
+
+/// On the wall, the meridian curvature `κ_m` with its tangent `t_m = n × t_h` and the
+/// hoop curvature `κ_h = −n_r/r` with the horizontal tangent `t_h`, 1/mm; `None`
+/// elsewhere.
+#[inline]
+#[allow(clippy::type_complexity)]
+fn wall_curvatures(
+    profile: &BowlProfile,
+    s: &SurfaceSample,
+) -> Option<((f64, Vector3<f64>), (f64, Vector3<f64>))> {
+    let rc2 = s.closest.x * s.closest.x + s.closest.y * s.closest.y;
+    if s.segment != ProfileSegment::Wall || rc2 <= 0.0 {
+        return None;
+    }
+    let irc = 1.0 / rc2.sqrt();
     let t_h = Vector3::new(-s.closest.y * irc, s.closest.x * irc, 0.0);
     let t_m = s.normal.cross(&t_h);
     let n_r = (s.normal.x * s.closest.x + s.normal.y * s.closest.y) * irc;
-    let (k_m, k_h) = (profile.wall_curvature(s.profile_r, s.profile_z), -n_r * irc);
-    Some(-(t_m * t_m.transpose() * k_m + t_h * t_h.transpose() * k_h))
+    let k_m = profile.wall_curvature(s.profile_r, s.profile_z);
+    Some(((k_m, t_m), (-n_r * irc, t_h)))
 }
 
 /// Meridian arc length at a profile point: `r` on the flat, `a + L(t)` on the wall,
@@ -370,6 +441,28 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use nalgebra::{Translation3, UnitQuaternion};
+
+    /// The matrix-free curvature forms equal the Hessian's `eᵀHe` on the wall (and are 0
+    /// on the flat), for directions in and across the tangent plane.
+    #[test]
+    fn curvature_forms_match_the_hessian() {
+        let bowl = NominalBowl::new(BowlDimensions::NOMINAL, Pose::identity()).unwrap();
+        let dirs = [
+            Vector3::new(0.3, -0.8, 0.5).normalize(),
+            Vector3::new(-0.6, 0.1, 0.79).normalize(),
+        ];
+        for p in [
+            Point3::new(120.0, 10.0, 40.0),
+            Point3::new(-60.0, 90.0, 80.0),
+            Point3::new(10.0, 5.0, 0.5),
+        ] {
+            let s = bowl.query(&p);
+            let h = revolution_hessian(bowl.profile(), &s, 0.0).unwrap();
+            let (a, b) = revolution_curvature_along(bowl.profile(), &s, &dirs[0], &dirs[1]);
+            assert_relative_eq!(a, dirs[0].dot(&(h * dirs[0])), epsilon = 1e-12);
+            assert_relative_eq!(b, dirs[1].dot(&(h * dirs[1])), epsilon = 1e-12);
+        }
+    }
 
     /// Property: world-frame queries equal bowl-frame queries moved by the placement.
     #[test]

@@ -380,7 +380,7 @@ fn kernel_radius(a: f64) -> f64 {
 /// every few milliseconds: no step's removal is dropped, and the map's kernel work is
 /// done once per interval. Over an interval the pad moves a fraction of a millimetre
 /// and each sample runs round its orbit (≤ 2.5 mm from its centroid), both small
-/// against the kernel's ≈ 9 mm radius.
+/// against the kernel's ≈ 13 mm radius (the 32-cell pad).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RemovalAccumulator {
     pending: Vec<PendingRemoval>,

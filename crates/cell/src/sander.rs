@@ -2,9 +2,10 @@
 //!
 //! # Model
 //!
-//! The Ø76 mm pad face is sampled by `N = m·n²` points in `n` equal-width rings, ring `j`
-//! holding `m(2j+1)` points at its area-centroid radius (staggered between rings), so
-//! every point stands for the same area `a = πR²/N`. Each point is a Winkler element:
+//! The Ø76 mm pad face is divided into `N = m·n²` cells in `n` equal-width rings, ring
+//! `j` holding `m(2j+1)` annular sectors sampled at their area-centroid radius
+//! (staggered between rings), so every cell stands for the same area `a = πR²/N`. Each
+//! cell is a Winkler element (below, `x` its sample point):
 //!
 //! ```text
 //! δ  = −d(x)                          penetration along the surface normal, mm (d: signed distance)
@@ -14,14 +15,27 @@
 //! F  = Σ a·(p·n + τ),  M = Σ (x − c) × a·(p·n + τ)            on the tool at the pad centre c
 //! ```
 //!
-//! Cells the contact front crosses (partly pressed, or clear of the centre's tangent
-//! plane by less than the surface's concave sag over the cell) can be split in 2×2
-//! sub-cells evaluated the same way ([`FrontRefinement`]; by default only next to the
-//! profile's junctions, where one sample's normal cannot stand for a cell). There
-//! the sub-cells are queried exactly; split everywhere, their surface away from the
-//! junctions comes from a second-order model around the cell's exact sample (its
-//! distance and normal, and the bowl's [`BowlSurface::distance_hessian`]: profile
-//! curvatures and waviness) rather than from four more queries.
+//! A cell is wider than the features it crosses, so what it presses is taken over its
+//! area, not at its sample alone:
+//! - the mean penetration to second order, `δ + E[−∇d·u − ½uᵀHu]` over the sector's
+//!   offsets `u` from its sample point: an annular sector's centroid lies inside its
+//!   centroid radius, and the profile's curvature across a cell is worth as much as the
+//!   penetration itself on the wall (`H` the surface of revolution's, the waviness left
+//!   to the sample);
+//! - partly pressed, the penetration's linear field spread uniformly with the sector's
+//!   own variance along it, `E[max(0, δ̄ + X)]`;
+//! - the wood averaged over the growth rings the cell spans ([`BowlSurface::wood_over`]):
+//!   13 mm cells on 2–5 mm rings sampled at one point got the friction force up to
+//!   20 % wrong.
+//!
+//! Cells by the rim's square corner are split in 2×2 sub-cells and split again where
+//! the corner still crosses them ([`FrontRefinement`]); cells the contact front crosses
+//! (partly pressed, or clear of the centre's tangent plane by less than the surface's
+//! concave sag over the cell) by the flat's edge are split once. There the sub-cells are
+//! queried exactly; split everywhere, their surface away from the junctions comes from
+//! a second-order model around the cell's exact sample (its distance and normal, and
+//! the bowl's [`BowlSurface::distance_hessian`]: profile curvatures and waviness) rather
+//! than from four more queries.
 //!
 //! A simulation evaluates the same pad step after step, so a sample keeps what it
 //! learnt ([`SanderContact::evaluate_tracking`]): a proven clearance while it stays out
@@ -53,9 +67,13 @@
 use arm::Pose;
 use nalgebra::{Point3, Vector3};
 
-use crate::bowl::{BowlSurface, QUERY_LANES, SurfacePatch, SurfaceSample, near_junction};
+use crate::bowl::{
+    BowlSurface, QUERY_LANES, SurfacePatch, SurfaceSample, near_junction, near_rim_corner,
+    revolution_curvature_along,
+};
 use crate::error::{CellError, in_range, non_negative, positive};
 use crate::profile::ProfileSegment;
+use crate::wood::Footprint;
 
 /// The sander's motion parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -122,14 +140,17 @@ pub struct PadModel {
 }
 
 impl Default for PadModel {
-    /// The 3M 3" pad. Sampling: 6 rings with 2, 6, 10, 14, 18, 22 cells (72 in all,
-    /// ≈ 7.9 mm apart), fronts not refined. Tilted 5–20° against the wall at 10 N (edge
-    /// contacts) the force stays within 5.9 % of a 3456-cell reference over a whole
-    /// orbit at seven places, 4.1 % on average (test
-    /// `partial_contact_and_sampling_convergence`); 4 rings of 64 cells with refined
-    /// fronts gave 6.3 % and 4.5 % there at about 1.3 times the cost, 100 cells
-    /// unrefined 4.6 % and 3.5 % at 1.4 times. A pad straddling the rim's square corner
-    /// is the weak case (≈ 30 %): use ≥ 12 rings there.
+    /// The 3M 3" pad. Sampling: 4 rings with 2, 6, 10, 14 cells (32 in all, ≈ 12 mm
+    /// apart), each cell's mean penetration and wood taken over its own area (module
+    /// docs). Tilted 5–20° against the wall at 10 N (edge contacts), over a whole orbit
+    /// at seven places, the force stays within 1.5 % of a 3456-cell reference (1.3 % on
+    /// average) with this foam and within 3.5 % (2.5 %) with the fitted 0.05 N/mm³ one
+    /// (test `partial_contact_and_sampling_convergence`). Against a 13 824-cell
+    /// reference, at those places and on the flat and across the wall: 32 cells 1.8 % /
+    /// 3.6 % worst, 72 cells 1.3 % / 2.0 %, 18 cells 4.1 % / 11 %. Sampled at the cells'
+    /// points alone, as before these averages, 72 cells were 5.9 % and 6.6 % off. Pads on
+    /// the rim's corner are split by it ([`FrontRefinement::AtJunctions`]; test
+    /// `rim_corner_contact_is_resolved`).
     fn default() -> Self {
         Self {
             radius: 38.0,
@@ -139,26 +160,28 @@ impl Default for PadModel {
             damping_time: 2.5e-4,
             viscous_friction: 5e-5,
             stiction_velocity: 5.0,
-            rings: 6,
+            rings: 4,
             points_in_first_ring: 2,
             refine_fronts: FrontRefinement::AtJunctions,
         }
     }
 }
 
-/// Which pad cells the contact front crosses are split into 2×2 sub-cells.
+/// Which pad cells are split into 2×2 sub-cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FrontRefinement {
     /// None: every cell is one sample.
     Off,
-    /// Those whose sample lies next to a junction of the profile or on the rim
-    /// ([`crate::bowl::near_junction`] within the cell's reach): a cell centred on the
-    /// rim's square corner would otherwise take one face's normal for all of it. Their
-    /// sub-cells are queried exactly. Elsewhere a finer layout of unsplit cells buys
-    /// more accuracy for the same work ([`PadModel::default`]).
+    /// Those by the rim's corner ([`crate::bowl::near_rim_corner`] within the cell's
+    /// reach), pressed fully or not, split again up to three levels where the corner
+    /// still crosses a part: a cell across the corner would otherwise take one face's
+    /// plane for all of it. And those the contact front crosses by the flat's edge
+    /// ([`crate::bowl::near_junction`]), once. Their sub-cells are queried exactly.
+    /// Elsewhere a finer layout of unsplit cells buys more accuracy for the same work
+    /// ([`PadModel::default`]).
     AtJunctions,
-    /// All of them, the sub-cells' surface from a second-order model around the cell's
-    /// sample away from the junctions.
+    /// As `AtJunctions`, and every other cell the contact front crosses, once, its
+    /// sub-cells' surface from a second-order model around the cell's sample.
     Everywhere,
 }
 
@@ -276,6 +299,54 @@ struct PadCell {
     dt: f64,
     /// Largest half-spread of the penetration over the cell, `½√(dr² + dt²)`, mm.
     reach: f64,
+    /// The sector's moments about its sample point.
+    shape: CellShape,
+}
+
+/// Moments of a pad cell's area about its sample point, in the cell's radial and
+/// tangential axes (the tangential mean is 0 by symmetry, and so is the cross moment):
+/// what the cell's mean penetration and its spread need beyond the sample itself.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct CellShape {
+    /// Mean radial offset of the cell's points from the sample point, mm (negative: an
+    /// annular sector's centroid lies inside its centroid radius by the chord effect).
+    mean_r: f64,
+    /// Mean squared offsets `(E[u_r²], E[u_t²])` about the sample point, mm².
+    second: (f64, f64),
+    /// Variances of the offsets `(E[u_r²] − mean_r², E[u_t²])`, mm².
+    variance: (f64, f64),
+}
+
+impl CellShape {
+    /// A `dr × dt` rectangle sampled at its centre (the 2×2 sub-cells), mm.
+    fn rectangle(dr: f64, dt: f64) -> Self {
+        let second = (dr * dr / 12.0, dt * dt / 12.0);
+        Self {
+            mean_r: 0.0,
+            second,
+            variance: second,
+        }
+    }
+
+    /// The annular sector `r₀ ≤ r ≤ r₁`, `|θ| ≤ h` about the sample point at radius
+    /// `rc` on its mid-line, mm and rad, area-weighted: with `s = sin h / h` and
+    /// `s₂ = sin 2h / 2h`, `E[r] = rc` at `rc = (2/3)(r₁³ − r₀³)/(r₁² − r₀²)`,
+    /// `E[r²] = (r₁² + r₀²)/2`, so `E[u_r] = rc·(s − 1)`,
+    /// `E[u_r²] = E[r²]·(1 + s₂)/2 − 2·rc²·s + rc²` and `E[u_t²] = E[r²]·(1 − s₂)/2`.
+    fn sector(r0: f64, r1: f64, rc: f64, h: f64) -> Self {
+        let (s, s2) = ((h.sin()) / h, (2.0 * h).sin() / (2.0 * h));
+        let r2 = 0.5 * (r1 * r1 + r0 * r0);
+        let mean_r = rc * (s - 1.0);
+        let second = (
+            r2 * 0.5 * (1.0 + s2) - 2.0 * rc * rc * s + rc * rc,
+            r2 * 0.5 * (1.0 - s2),
+        );
+        Self {
+            mean_r,
+            second,
+            variance: (second.0 - mean_r * mean_r, second.1),
+        }
+    }
 }
 
 /// Per-point contact state of the last evaluation (what material removal needs).
@@ -509,30 +580,24 @@ fn cell_contact<S: BowlSurface + ?Sized>(
     s: &SurfaceSample,
     a: f64,
 ) -> Option<(CellResult, SurfaceSample)> {
-    let c = cell_response(
-        bowl,
-        frame,
-        &point,
-        s,
-        cell.radial,
-        (cell.dr, cell.dt),
-        sag,
-        a,
-    )?;
-    // Cells the contact front crosses are split in 2×2 sub-cells (one level), so fronts
-    // and edges (the rim's corner) are resolved where they are.
-    if c.fraction >= 1.0 {
-        return Some((c, *s));
-    }
-    let local = match pad.refine_fronts {
+    let c = cell_response(bowl, frame, &point, s, cell.radial, &cell.shape, sag, a)?;
+    // Cells by the rim's square corner are split in 2×2 sub-cells, and split again
+    // where the corner still crosses them, pressed fully or not: one sample's plane
+    // cannot stand for a cell across it, whose penetration is the lesser of two
+    // planes'. Cells the contact front crosses next to the other junctions (the flat's
+    // edge), or anywhere with `FrontRefinement::Everywhere`, are split once.
+    let splits = match pad.refine_fronts {
         FrontRefinement::Off => return Some((c, *s)),
-        FrontRefinement::AtJunctions => {
-            if !near_junction(bowl.profile(), s, cell.reach) {
-                return Some((c, *s));
-            }
-            None
+        _ if near_rim_corner(bowl.profile(), s, cell.reach) => RIM_CORNER_SPLITS,
+        _ if c.fraction >= 1.0 => return Some((c, *s)),
+        FrontRefinement::AtJunctions if !near_junction(bowl.profile(), s, cell.reach) => {
+            return Some((c, *s));
         }
-        FrontRefinement::Everywhere => LocalSurface::at(bowl, s, cell.reach),
+        _ => 1,
+    };
+    let local = match pad.refine_fronts {
+        FrontRefinement::Everywhere if splits == 1 => LocalSurface::at(bowl, s, cell.reach),
+        _ => None,
     };
     // Clear of the tangent plane by more than the local (not the global) sag: no corner
     // can touch.
@@ -542,42 +607,98 @@ fn cell_contact<S: BowlSurface + ?Sized>(
     {
         return None;
     }
-    let (ur, ut) = cell.radial;
+    let region = SplitRegion {
+        x: cell.x,
+        y: cell.y,
+        radial: cell.radial,
+        size: (cell.dr, cell.dt),
+        reach: cell.reach,
+        area: a,
+    };
+    split_cell(bowl, frame, local.as_ref(), &region, &point, *s, splits)
+}
+
+/// How many times a pad cell by the rim's corner is split 2×2 where the corner still
+/// crosses its parts. Against a 13 824-cell reference, pads on and just inside the rim
+/// at 0–30° with the 32-cell pad: normal force 17.8 % off on average unsplit (split once
+/// where partly pressed), 4.9 % split twice, 3.0 % three times; a fourth changes < 0.2 %.
+const RIM_CORNER_SPLITS: u32 = 3;
+
+/// A rectangle of the pad to split: its centre's pad offset (mm), radial direction, radial
+/// and tangential size and reach (mm), and area (mm²).
+struct SplitRegion {
+    x: f64,
+    y: f64,
+    radial: (f64, f64),
+    size: (f64, f64),
+    reach: f64,
+    area: f64,
+}
+
+/// The contact of `region` (pad point `point`, surface sample `s`) summed over its 2×2
+/// sub-cells: from the second-order model `local` where there is one, else queried
+/// exactly and, next to a junction, split again up to `splits` times in all.
+fn split_cell<S: BowlSurface + ?Sized>(
+    bowl: &S,
+    frame: &CellFrame,
+    local: Option<&LocalSurface>,
+    region: &SplitRegion,
+    point: &CellPoint,
+    s: SurfaceSample,
+    splits: u32,
+) -> Option<(CellResult, SurfaceSample)> {
+    let (ur, ut) = region.radial;
     let (tr, tt) = (-ut, ur);
-    let sub_reach = 0.5 * cell.reach;
-    let sub_sag = match &local {
+    let (dr, dt) = (0.5 * region.size.0, 0.5 * region.size.1);
+    let sub_reach = 0.5 * region.reach;
+    let sub_sag = match local {
         Some(l) => l.sag(sub_reach),
         None => 0.5 * frame.curvature_bound * sub_reach * sub_reach,
     };
+    let sub_shape = CellShape::rectangle(dr, dt);
     let mut sum = CellResult::ZERO;
-    let mut surface = *s;
-    for (sr, st) in [(-0.25, -0.25), (-0.25, 0.25), (0.25, -0.25), (0.25, 0.25)] {
-        let (ox, oy) = (
-            sr * cell.dr * ur + st * cell.dt * tr,
-            sr * cell.dr * ut + st * cell.dt * tt,
-        );
-        let sub_point = frame.point(cell.x + ox, cell.y + oy);
-        let sample = match &local {
-            Some(l) => Some(l.sample(
-                &(frame.centre + sub_point.arm),
-                &(sub_point.arm - point.arm),
-            )),
-            None => bowl.query_within(&(frame.centre + sub_point.arm), sub_reach + sub_sag),
+    let mut surface = s;
+    for (sr, st) in [(-0.5, -0.5), (-0.5, 0.5), (0.5, -0.5), (0.5, 0.5)] {
+        let (ox, oy) = (sr * dr * ur + st * dt * tr, sr * dr * ut + st * dt * tt);
+        let sub = SplitRegion {
+            x: region.x + ox,
+            y: region.y + oy,
+            size: (dr, dt),
+            reach: sub_reach,
+            area: 0.25 * region.area,
+            ..*region
+        };
+        let sub_point = frame.point(sub.x, sub.y);
+        let at = frame.centre + sub_point.arm;
+        let sample = match local {
+            Some(l) => Some(l.sample(&at, &(sub_point.arm - point.arm))),
+            None => bowl.query_within(&at, sub_reach + sub_sag),
         };
         let Some(ss) = sample else {
             continue;
         };
-        if let Some(sub) = cell_response(
+        let Some(c) = cell_response(
             bowl,
             frame,
             &sub_point,
             &ss,
-            cell.radial,
-            (0.5 * cell.dr, 0.5 * cell.dt),
+            region.radial,
+            &sub_shape,
             sub_sag,
-            0.25 * a,
-        ) && sum.accumulate(&sub)
+            sub.area,
+        ) else {
+            continue;
+        };
+        let c = if local.is_none() && splits > 1 && near_rim_corner(bowl.profile(), &ss, sub_reach)
         {
+            match split_cell(bowl, frame, None, &sub, &sub_point, ss, splits - 1) {
+                Some((c, _)) => c,
+                None => continue,
+            }
+        } else {
+            c
+        };
+        if sum.accumulate(&c) {
             surface = ss;
         }
     }
@@ -1066,9 +1187,9 @@ impl CellResult {
 }
 
 /// Contact of one pad cell at `point` over the surface sample `s`, with radial direction
-/// `radial` (pad frame before the spin, like the frame's turned axes), widths
-/// `(dr, dt)` (mm), concave sag bound `sag` (mm) and area `area` (mm²) (see the module
-/// docs). `None` when no part of the cell presses.
+/// `radial` (pad frame before the spin, like the frame's turned axes), area moments
+/// `shape`, concave sag bound `sag` (mm) and area `area` (mm²) (see the module docs).
+/// `None` when no part of the cell presses.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn cell_response<S: BowlSurface + ?Sized>(
@@ -1077,46 +1198,58 @@ fn cell_response<S: BowlSurface + ?Sized>(
     point: &CellPoint,
     s: &SurfaceSample,
     (cr, sr): (f64, f64),
-    (dr, dt): (f64, f64),
+    shape: &CellShape,
     sag: f64,
     area: f64,
 ) -> Option<CellResult> {
     let pen = -s.signed_distance;
     let n = s.normal;
-    // Penetration gradient over the pad plane, in the cell's radial/tangential axes
-    // (the normal's pad-frame x and y).
-    let (nx, ny) = (f.axis_x.dot(&n), f.axis_y.dot(&n));
-    let g_r = nx * cr + ny * sr;
-    let g_t = -nx * sr + ny * cr;
-    let (wr, wt) = (g_r * dr, g_t * dt);
-    let w2 = 0.25 * (wr * wr + wt * wt);
-    // Mean positive penetration and contact fraction of the cell for a linear
-    // penetration field spread uniformly over ±w. A cell whose linear field clears the
-    // surface can still touch at its corners by the sag: it is reported with no force
-    // (fraction 0), so a refinement can look closer. A fully pressed cell (pen ≥ w,
-    // decided on squares) needs no w itself.
-    let full = pen >= 0.0 && pen * pen >= w2;
+    // The cell's radial and tangential axes in the bowl frame, and the distance's
+    // gradient along them (the normal's components).
+    let e_r = f.axis_x * cr + f.axis_y * sr;
+    let e_t = f.axis_y * cr - f.axis_x * sr;
+    let (g_r, g_t) = (e_r.dot(&n), e_t.dot(&n));
+    // The cell's mean penetration to second order, `δ + E[−∇d·u − ½uᵀHu]`: the
+    // sector's centroid is off its sample point, and the profile's curvature across
+    // the cell adds its share (the waviness's, whose wavelength is near the cell's
+    // size, is left to the sample).
+    let (h_rr, h_tt) = revolution_curvature_along(bowl.profile(), s, &e_r, &e_t);
+    let mean = pen - g_r * shape.mean_r - 0.5 * (h_rr * shape.second.0 + h_tt * shape.second.1);
+    // Positive part and contact fraction of the cell for its linear penetration field
+    // spread uniformly over ±w, w² = 3·Var (the field's variance over the cell). A
+    // cell whose linear field clears the surface can still touch at its corners by the
+    // sag: it is reported with no force (fraction 0), so a refinement can look closer.
+    // A fully pressed cell (mean ≥ w, decided on squares) needs no w itself.
+    let w2 = 3.0 * (g_r * g_r * shape.variance.0 + g_t * g_t * shape.variance.1);
+    let full = mean >= 0.0 && mean * mean >= w2;
     let w = if full { 0.0 } else { w2.sqrt() };
     let (mean_pen, frac) = if full {
-        (pen, 1.0)
-    } else if pen <= -w {
-        if pen + w + sag > 0.0 {
+        (mean, 1.0)
+    } else if mean <= -w {
+        if mean + w + sag > 0.0 {
             return Some(CellResult {
-                gap: -(pen + w),
+                gap: -(mean + w),
                 ..CellResult::ZERO
             });
         }
         return None;
     } else {
-        let u = pen + w;
+        let u = mean + w;
         (u * u / (4.0 * w), u / (2.0 * w))
     };
     let v = f.velocity(point);
     let vn = v.dot(&n);
-    let wood = bowl.wood_at(&s.closest);
+    let wood = bowl.wood_over(
+        &s.closest,
+        &Footprint {
+            axes: [e_r, e_t],
+            mean: (shape.mean_r, 0.0),
+            covariance: (shape.variance.0, 0.0, shape.variance.1),
+        },
+    );
     // Foam and wood in series, (1/k_f + 1/k_w)⁻¹, with k_f's reciprocal kept per pad.
     let k_s = wood.stiffness / (1.0 + wood.stiffness * f.foam.1);
-    let bottom = (pen - f.foam_thickness).max(0.0);
+    let bottom = (mean - f.foam_thickness).max(0.0);
     let p = k_s * mean_pen + f.backing_modulus * bottom - f.damping_time * k_s * vn * frac;
     if p <= 0.0 {
         return None;
@@ -1156,6 +1289,7 @@ fn pad_samples(pad: &PadModel) -> (Vec<PadCell>, f64) {
             let a = offset + pitch * i as f64;
             let (dr, dt) = (width, rc * pitch);
             cells.push(PadCell {
+                shape: CellShape::sector(r0, r1, rc, 0.5 * pitch),
                 x: rc * a.cos(),
                 y: rc * a.sin(),
                 radial: (a.cos(), a.sin()),
@@ -1173,6 +1307,41 @@ fn pad_samples(pad: &PadModel) -> (Vec<PadCell>, f64) {
 mod tests {
     use super::*;
     use crate::{BowlDimensions, TrueBowl, TrueBowlVariation};
+
+    /// The closed-form sector moments match a direct area quadrature over the sector
+    /// (first ring's half discs to narrow outer sectors, and a whole disc): the mean offset
+    /// within 10⁻⁴ of the radial width, the second moments within 10⁻⁴ of its square.
+    #[test]
+    fn sector_moments_match_quadrature() {
+        for (r0, r1, count) in [
+            (0.0, 9.5, 2usize),
+            (9.5, 19.0, 6),
+            (28.5, 38.0, 14),
+            (0.0, 5.0, 1),
+        ] {
+            let rc = 2.0 / 3.0 * (r1 * r1 * r1 - r0 * r0 * r0) / (r1 * r1 - r0 * r0);
+            let h = std::f64::consts::PI / count as f64;
+            let shape = CellShape::sector(r0, r1, rc, h);
+            let n = 400;
+            let (mut w, mut m, mut rr, mut tt) = (0.0, 0.0, 0.0, 0.0);
+            for i in 0..n {
+                let r = r0 + (i as f64 + 0.5) / n as f64 * (r1 - r0);
+                for j in 0..n {
+                    let th = -h + (j as f64 + 0.5) / n as f64 * 2.0 * h;
+                    let (ur, ut) = (r * th.cos() - rc, r * th.sin());
+                    (w, m, rr, tt) = (w + r, m + r * ur, rr + r * ur * ur, tt + r * ut * ut);
+                }
+            }
+            let tol = 1e-4 * (r1 - r0) * (r1 - r0);
+            assert!(
+                (shape.mean_r - m / w).abs() < 1e-4 * (r1 - r0),
+                "{r0}..{r1}: mean"
+            );
+            assert!((shape.second.0 - rr / w).abs() < tol, "{r0}..{r1}: rr");
+            assert!((shape.second.1 - tt / w).abs() < tol, "{r0}..{r1}: tt");
+            assert!(shape.variance.0 >= 0.0 && shape.variance.1 >= 0.0);
+        }
+    }
 
     /// The sub-cells' second-order surface model agrees with the exact query over the
     /// offsets a refined cell uses (≤ 3 mm), on the wall and the flat of several true

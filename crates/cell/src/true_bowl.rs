@@ -784,6 +784,11 @@ impl BowlSurface for TrueBowl {
         self.parts.grain.at(p)
     }
 
+    #[inline(always)]
+    fn wood_over(&self, p: &Point3<f64>, footprint: &crate::wood::Footprint) -> WoodProperties {
+        self.parts.grain.mean_over(p, footprint)
+    }
+
     #[inline]
     fn query_or_clearance(&self, p: &Point3<f64>, band: f64) -> Result<SurfaceSample, f64> {
         let l = self.level_within(p, band)?;

@@ -18,6 +18,11 @@
 
 use nalgebra::{Point3, Vector3};
 
+/// Width of the earlywood → latewood rise, ring units.
+const INDICATOR_RISE: f64 = 0.1;
+/// Width of the latewood → earlywood fall at the ring's end, ring units.
+const INDICATOR_FALL: f64 = 0.03;
+
 /// Local wood properties at a surface point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WoodProperties {
@@ -94,11 +99,9 @@ impl WoodGrain {
     /// Latewood indicator `b(φ)` ∈ [0, 1] at ring phase `φ ∈ [0, 1)`.
     #[inline]
     pub fn latewood_indicator(&self, phase: f64) -> f64 {
-        const RISE: f64 = 0.1;
-        const FALL: f64 = 0.03;
         let start = 1.0 - self.latewood_fraction;
-        let up = smoothstep((phase - (start - 0.5 * RISE)) * (1.0 / RISE));
-        let down = smoothstep((phase - (1.0 - FALL)) * (1.0 / FALL));
+        let up = smoothstep((phase - (start - 0.5 * INDICATOR_RISE)) * (1.0 / INDICATOR_RISE));
+        let down = smoothstep((phase - (1.0 - INDICATOR_FALL)) * (1.0 / INDICATOR_FALL));
         up * (1.0 - down)
     }
 
@@ -110,7 +113,12 @@ impl WoodGrain {
         let rho2 = (d.norm_squared() - along * along).max(0.0);
         let x = rho2.sqrt() * (1.0 / self.ring_width);
         // x ≥ 0, so truncation is floor (and avoids a libm call).
-        let b = self.latewood_indicator(x - (x as u64) as f64);
+        self.properties(self.latewood_indicator(x - (x as u64) as f64))
+    }
+
+    /// The properties at latewood indicator `b`.
+    #[inline]
+    fn properties(&self, b: f64) -> WoodProperties {
         let (e, l) = (&self.earlywood, &self.latewood);
         let h = e.relative_hardness + (l.relative_hardness - e.relative_hardness) * b;
         let hr = h * (1.0 / e.relative_hardness);
@@ -120,6 +128,83 @@ impl WoodGrain {
             preston: e.preston / hr,
             relative_hardness: h,
         }
+    }
+}
+
+/// A pad cell's footprint on the surface, for averaging what varies across it: two
+/// in-plane unit axes (bowl frame), the mean offset of the footprint's points from the
+/// query point along them, mm, and their covariance `(rr, rt, tt)`, mm².
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Footprint {
+    /// The footprint's axes, bowl frame, unit.
+    pub axes: [Vector3<f64>; 2],
+    /// Mean offset from the query point along `axes`, mm.
+    pub mean: (f64, f64),
+    /// Covariance of the offsets along `axes`, `(rr, rt, tt)`, mm².
+    pub covariance: (f64, f64, f64),
+}
+
+impl WoodGrain {
+    /// `∫₀ˣ b(frac t) dt` for `x ≥ 0` (ring units): whole rings times the ring's mean
+    /// `f_L − FALL/2`, plus the part ring from the smoothstep ramps' antiderivative (the
+    /// rise and the fall do not overlap for a latewood fraction of at least 0.08).
+    #[inline(always)]
+    fn indicator_integral(&self, x: f64) -> f64 {
+        let (a0, a1) = (
+            1.0 - self.latewood_fraction - 0.5 * INDICATOR_RISE,
+            1.0 - INDICATOR_FALL,
+        );
+        let whole = x.floor();
+        let phi = x - whole;
+        whole * (self.latewood_fraction - 0.5 * INDICATOR_FALL)
+            + INDICATOR_RISE * smoothstep_integral((phi - a0) * (1.0 / INDICATOR_RISE))
+            - INDICATOR_FALL * smoothstep_integral((phi - a1) * (1.0 / INDICATOR_FALL))
+    }
+
+    /// Wood properties averaged over a pad cell's footprint around `p` (bowl frame, mm):
+    /// the latewood indicator's mean over the ring phases the footprint spans (the phase
+    /// `ρ/w` is linear across it, `∇(ρ/w) = ρ̂/w`; its spread is taken as uniform with
+    /// the footprint's variance, offset by the footprint's mean), then the properties
+    /// of that mean. Point sampling a cell wider than a ring aliases the bands: on 2–5
+    /// mm rings the friction force of 13 mm cells was then up to 20 % off, and 3.5 %
+    /// with this average (test `partial_contact_and_sampling_convergence`).
+    #[inline(always)]
+    pub fn mean_over(&self, p: &Point3<f64>, f: &Footprint) -> WoodProperties {
+        let d = p - self.pith_point;
+        let along = d.dot(&self.pith_direction);
+        let perp = d - self.pith_direction * along;
+        let rho2 = perp.norm_squared();
+        if self.latewood_fraction < 0.08 || rho2 <= 0.0 {
+            return self.at(p);
+        }
+        // One square root and one division: x = ρ/w and ∇x = perp/(ρw).
+        let rho = rho2.sqrt();
+        let inv = 1.0 / (rho * self.ring_width);
+        let x = rho2 * inv;
+        let (gr, gt) = (perp.dot(&f.axes[0]) * inv, perp.dot(&f.axes[1]) * inv);
+        let (crr, crt, ctt) = f.covariance;
+        let var = gr * gr * crr + 2.0 * gr * gt * crt + gt * gt * ctt;
+        let centre = (x + gr * f.mean.0 + gt * f.mean.1).max(0.0);
+        let half = (3.0 * var).sqrt().min(centre);
+        let b = if half < 1e-6 {
+            self.latewood_indicator(centre - centre.floor())
+        } else {
+            (self.indicator_integral(centre + half) - self.indicator_integral(centre - half))
+                / (2.0 * half)
+        };
+        self.properties(b)
+    }
+}
+
+/// `∫₀ᵘ smoothstep`, with smoothstep 0 below 0 and 1 above 1.
+#[inline]
+fn smoothstep_integral(u: f64) -> f64 {
+    if u <= 0.0 {
+        0.0
+    } else if u >= 1.0 {
+        u - 0.5
+    } else {
+        u * u * u * (1.0 - 0.5 * u)
     }
 }
 
@@ -169,6 +254,57 @@ mod tests {
         let a = g.at(&Point3::new(-50.0, 7.0, 100.0));
         let b = g.at(&Point3::new(80.0, 7.0, 100.0));
         assert_eq!(a, b);
+    }
+
+    /// The ring integral's derivative is the indicator (central differences away from
+    /// the ramps' ends, over several rings), and a whole ring integrates to `f_L − FALL/2`.
+    #[test]
+    fn indicator_integral_is_the_antiderivative() {
+        let g = grain();
+        let e = 1e-6;
+        for i in 0..4000 {
+            let x = 0.0173 + i as f64 * 1.3e-3;
+            let fd = (g.indicator_integral(x + e) - g.indicator_integral(x - e)) / (2.0 * e);
+            let b = g.latewood_indicator(x - x.floor());
+            assert!((fd - b).abs() < 1e-6, "x {x}: {fd} against {b}");
+        }
+        let ring = g.indicator_integral(3.0) - g.indicator_integral(2.0);
+        assert!((ring - (g.latewood_fraction - 0.5 * INDICATOR_FALL)).abs() < 1e-12);
+    }
+
+    /// The footprint average: a point footprint reads the point's wood; one spanning
+    /// many rings reads the ring average; and it equals a direct average over the
+    /// uniform spread it stands for.
+    #[test]
+    fn footprint_average_spans_the_rings() {
+        let g = grain();
+        let p = Point3::new(5.0, 0.0, 200.0);
+        let across = Vector3::z(); // the ring phase's gradient direction there
+        let foot = |var: f64, mean: f64| Footprint {
+            axes: [across, Vector3::y()],
+            mean: (mean, 0.0),
+            covariance: (var, 0.0, 1.0),
+        };
+        assert_eq!(g.mean_over(&p, &foot(0.0, 0.0)), g.at(&p));
+        let wide = g.mean_over(&p, &foot(900.0, 0.0));
+        let b_mean = g.latewood_fraction - 0.5 * INDICATOR_FALL;
+        let h = 1.0 + (5.0 - 1.0) * b_mean;
+        assert!((wide.relative_hardness - h).abs() < 0.05, "{wide:?}");
+        // 2 mm of standard deviation, offset 1 mm: the direct average over ±√3·2 mm.
+        let half = 3f64.sqrt() * 2.0;
+        let n = 20_000;
+        let direct = (0..n)
+            .map(|i| {
+                let u = -half + (i as f64 + 0.5) / n as f64 * 2.0 * half;
+                g.at(&(p + across * (1.0 + u))).friction
+            })
+            .sum::<f64>()
+            / n as f64;
+        let averaged = g.mean_over(&p, &foot(4.0, 1.0)).friction;
+        assert!(
+            (averaged - direct).abs() < 1e-4,
+            "{averaged} against {direct}"
+        );
     }
 
     /// Property: uniform wood is uniform.

@@ -183,11 +183,11 @@ fn sander_disturbance_exceeds_btu_fivefold() {
 }
 
 /// A tilted pad touching the curved wall is only partly in contact, and the default
-/// sampling (6 rings, 72 cells) gives the contact force within 6 % of a 3456-cell
-/// reference at the thesis's 10 N, over a whole orbit, at seven places from the flat's
-/// edge to high on the wall (edge contacts of 5–20° tilt), and within 4.5 % on average
-/// over them. (A pad straddling the rim's corner, the documented weak case, is left
-/// out.)
+/// sampling (4 rings, 32 cells, each taken over its area) gives the contact force within
+/// 2.5 % of a 3456-cell reference at the thesis's 10 N, over a whole orbit, at seven
+/// places from the flat's edge to high on the wall (edge contacts of 5–20° tilt), and
+/// within 1.5 % on average over them; with the fitted 0.05 N/mm³ foam (a stiffer pad,
+/// a narrower contact) within 4.5 % and 3 %.
 #[test]
 fn partial_contact_and_sampling_convergence() {
     let bowl = TrueBowl::generate(
@@ -197,63 +197,158 @@ fn partial_contact_and_sampling_convergence() {
         4,
     )
     .unwrap();
-    let fine = SanderModel {
-        pad: PadModel {
-            rings: 24,
-            points_in_first_ring: 6,
-            refine_fronts: FrontRefinement::Everywhere,
+    for (foam, worst_bound, mean_bound) in [(0.01, 0.025, 0.015), (0.05, 0.045, 0.03)] {
+        let pad = PadModel {
+            foam_modulus: foam,
             ..PadModel::default()
-        },
-        ..SanderModel::default()
-    };
-    let mut reference = SanderContact::new(fine).unwrap();
-    let mut coarse = SanderContact::new(SanderModel::default()).unwrap();
-    assert_eq!(reference.sample_count(), 3456);
-    assert_eq!(coarse.sample_count(), 72);
-    let mut errors = Vec::new();
-    for (x, z, tilt_deg) in [
-        (120.0, 40.0, 10.0f64),
-        (160.0, 100.0, 20.0),
-        (60.0, 5.0, 5.0),
-        (100.0, 20.0, 15.0),
-        (140.0, 60.0, 5.0),
-        (150.0, 80.0, 15.0),
-        (80.0, 10.0, 10.0),
-    ] {
-        let (closest, normal) = to_world(&bowl, &bowl.closest_point(&Point3::new(x, 0.0, z)));
-        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
-        let dir = tilt * -normal;
-        let depth = press_to(10.0, 30.0, |d| {
-            reference
-                .evaluate(
-                    &bowl,
-                    &ToolState::at_rest(pose(closest + dir * (d - 20.0), dir), 0.0),
-                )
-                .normal_force
-        }) - 20.0;
-        let mut worst: f64 = 0.0;
-        for k in 0..16 {
-            let t = k as f64 * 7.5e-3 / 16.0;
-            let tool = ToolState::at_rest(pose(closest + dir * depth, dir), t);
-            let c = *coarse.evaluate(&bowl, &tool);
-            let r = *reference.evaluate(&bowl, &tool);
-            assert!(
-                r.contact_fraction > 0.05 && r.contact_fraction < 0.5,
-                "fraction {}",
-                r.contact_fraction
+        };
+        let fine = SanderModel {
+            pad: PadModel {
+                rings: 24,
+                points_in_first_ring: 6,
+                refine_fronts: FrontRefinement::Everywhere,
+                ..pad
+            },
+            ..SanderModel::default()
+        };
+        let mut reference = SanderContact::new(fine).unwrap();
+        let mut coarse = SanderContact::new(SanderModel {
+            pad,
+            ..SanderModel::default()
+        })
+        .unwrap();
+        assert_eq!(reference.sample_count(), 3456);
+        assert_eq!(coarse.sample_count(), 32);
+        let mut errors = Vec::new();
+        for (x, z, tilt_deg) in [
+            (120.0, 40.0, 10.0f64),
+            (160.0, 100.0, 20.0),
+            (60.0, 5.0, 5.0),
+            (100.0, 20.0, 15.0),
+            (140.0, 60.0, 5.0),
+            (150.0, 80.0, 15.0),
+            (80.0, 10.0, 10.0),
+        ] {
+            let (closest, normal) = to_world(&bowl, &bowl.closest_point(&Point3::new(x, 0.0, z)));
+            let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
+            let dir = tilt * -normal;
+            let depth = press_to(10.0, 30.0, |d| {
+                reference
+                    .evaluate(
+                        &bowl,
+                        &ToolState::at_rest(pose(closest + dir * (d - 20.0), dir), 0.0),
+                    )
+                    .normal_force
+            }) - 20.0;
+            let mut worst: f64 = 0.0;
+            for k in 0..16 {
+                let t = k as f64 * 7.5e-3 / 16.0;
+                let tool = ToolState::at_rest(pose(closest + dir * depth, dir), t);
+                let c = *coarse.evaluate(&bowl, &tool);
+                let r = *reference.evaluate(&bowl, &tool);
+                assert!(
+                    r.contact_fraction > 0.03 && r.contact_fraction < 0.5,
+                    "fraction {}",
+                    r.contact_fraction
+                );
+                worst = worst.max((c.force - r.force).norm() / r.force.norm());
+            }
+            eprintln!(
+                "foam {foam}: at ({x}, {z}), tilt {tilt_deg}°: {:.2} %",
+                100.0 * worst
             );
-            worst = worst.max((c.force - r.force).norm() / r.force.norm());
+            assert!(
+                worst < worst_bound,
+                "foam {foam}: at ({x}, {z}), tilt {tilt_deg}°: default sampling off by {:.2} %",
+                100.0 * worst
+            );
+            errors.push(worst);
         }
-        eprintln!("at ({x}, {z}), tilt {tilt_deg}°: {:.2} %", 100.0 * worst);
+        let mean = errors.iter().sum::<f64>() / errors.len() as f64;
         assert!(
-            worst < 0.06,
-            "at ({x}, {z}), tilt {tilt_deg}°: default sampling off by {:.2} %",
-            100.0 * worst
+            mean < mean_bound,
+            "foam {foam}: mean error {:.2} %",
+            100.0 * mean
         );
-        errors.push(worst);
     }
-    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
-    assert!(mean < 0.045, "mean error {:.2} %", 100.0 * mean);
+}
+
+/// A pad pressed on the rim's square corner (flat on the rim top across its inner edge,
+/// and tilted 10° over it) gets the normal force within 8 % of a 13 824-cell reference
+/// at every phase of an orbit (within 3 % on the orbit's mean), with both foams: the
+/// cells by the corner are split where it crosses them. (Unsplit, or split once only
+/// where partly pressed, the 32-cell pad was 10–32 % off here on the mean.)
+#[test]
+fn rim_corner_contact_is_resolved() {
+    let bowl = TrueBowl::generate(
+        BowlDimensions::NOMINAL,
+        Pose::identity(),
+        &TrueBowlVariation::default(),
+        4,
+    )
+    .unwrap();
+    let rim = 0.5 * bowl.parts().dimensions.rim_diameter;
+    let depth = bowl.parts().dimensions.depth;
+    for foam in [0.01, 0.05] {
+        let pad = PadModel {
+            foam_modulus: foam,
+            ..PadModel::default()
+        };
+        let fine = SanderModel {
+            pad: PadModel {
+                rings: 48,
+                points_in_first_ring: 6,
+                ..pad
+            },
+            ..SanderModel::default()
+        };
+        let mut reference = SanderContact::new(fine).unwrap();
+        let mut coarse = SanderContact::new(SanderModel {
+            pad,
+            ..SanderModel::default()
+        })
+        .unwrap();
+        for (over, tilt_deg) in [(8.0, 0.0f64), (4.0, 10.0)] {
+            let (closest, normal) = to_world(
+                &bowl,
+                &bowl.closest_point(&Point3::new(rim + over, 0.0, depth)),
+            );
+            let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
+            let dir = tilt * -normal;
+            // The depth for 10 N from the coarse pad (cheap; the two are compared at
+            // the same poses).
+            let press = press_to(10.0, 30.0, |d| {
+                coarse
+                    .evaluate(
+                        &bowl,
+                        &ToolState::at_rest(pose(closest + dir * (d - 20.0), dir), 0.0),
+                    )
+                    .normal_force
+            }) - 20.0;
+            let (mut worst, mut sums): (f64, (f64, f64)) = (0.0, (0.0, 0.0));
+            for k in 0..16 {
+                let t = k as f64 * 7.5e-3 / 16.0;
+                let tool = ToolState::at_rest(pose(closest + dir * press, dir), t);
+                let c = coarse.evaluate(&bowl, &tool).normal_force;
+                let r = reference.evaluate(&bowl, &tool).normal_force;
+                worst = worst.max((c - r).abs() / r);
+                sums = (sums.0 + c, sums.1 + r);
+            }
+            let mean = (sums.0 - sums.1).abs() / sums.1;
+            eprintln!(
+                "foam {foam}: rim + {over} mm, tilt {tilt_deg}°: {:.2} % worst, {:.2} % on the mean",
+                100.0 * worst,
+                100.0 * mean
+            );
+            assert!(
+                worst < 0.08 && mean < 0.03,
+                "foam {foam}: rim + {over} mm, tilt {tilt_deg}°: normal force off by {:.2} % \
+                 ({:.2} % on the orbit's mean)",
+                100.0 * worst,
+                100.0 * mean
+            );
+        }
+    }
 }
 
 /// A closed Preston integral: constant pressure p and sliding speed v (fixed orbit,
@@ -262,7 +357,7 @@ fn partial_contact_and_sampling_convergence() {
 /// `RemovalAccumulator` flushed every 50 steps (as the simulator does), whose map
 /// matches the step-by-step one within 4 % of the depth on average (each flush puts
 /// two thirds of an orbit turn at the samples' centroids, against a kernel of about
-/// the sample spacing, 9 mm for the 72-cell pad).
+/// the sample spacing, 13 mm for the 32-cell pad).
 #[test]
 fn preston_integral_is_reproduced() {
     let wood = WoodProperties::MEAN;
@@ -315,19 +410,22 @@ fn preston_integral_is_reproduced() {
             "{} vs {volume}",
             stats.volume
         );
-        // Mean depth under the core: k·p·v·T. (Single cells ripple by ≈ ±15 % with the
-        // pad's 72-cell sampling; the kernel conserves volume.)
+        // Mean depth under the core: k·p·v·T. (Single cells ripple by ≈ ±10 % with the
+        // pad's 32-cell sampling; the kernel conserves volume.)
         let d = probes(map);
         let mean = d.iter().sum::<f64>() / d.len() as f64;
         assert!(
             (mean - depth).abs() < 0.05 * depth,
             "mean {mean} vs {depth}"
         );
-        // Coverage: the pad's footprint (widened by the orbit and the patches) over the
-        // inner surface.
+        // Coverage, counting what is sanded deeper than a tenth of the mean depth (as a
+        // run counts 1 µm): the pad's footprint widened by the orbit (1.14 times the
+        // pad's area) and by the kernel's reach beyond the outer cells (1.30 in all
+        // for the 32-cell pad).
+        let covered = map.stats(0.1 * depth).unwrap().coverage * stats.surface_area / area;
         assert!(
-            stats.coverage > area / stats.surface_area
-                && stats.coverage < 1.6 * area / stats.surface_area
+            covered > 1.0 && covered < 1.4,
+            "coverage {covered} pad areas"
         );
     }
     let (a, b) = (probes(&stepwise), probes(&batched));
@@ -364,8 +462,9 @@ fn contact_is_deterministic_for_equal_seeds() {
     assert_ne!(run(9), run(10));
 }
 
-/// The grain matters: along a radial line the sander's friction and the Preston
-/// coefficient under the pad vary with the earlywood/latewood bands.
+/// The grain matters: sampled finer than the growth rings (1.6 mm cells on 2–5 mm
+/// rings), the Preston coefficient under the pad spans the earlywood/latewood bands.
+/// (The default pad's cells are wider than a ring and carry its average instead.)
 #[test]
 fn wood_bands_modulate_contact() {
     let bowl = TrueBowl::generate(
@@ -375,7 +474,15 @@ fn wood_bands_modulate_contact() {
         21,
     )
     .unwrap();
-    let mut c = SanderContact::new(SanderModel::default()).unwrap();
+    let fine = SanderModel {
+        pad: PadModel {
+            rings: 24,
+            points_in_first_ring: 6,
+            ..PadModel::default()
+        },
+        ..SanderModel::default()
+    };
+    let mut c = SanderContact::new(fine).unwrap();
     let (closest, normal) = to_world(&bowl, &bowl.closest_point(&Point3::new(100.0, 0.0, 30.0)));
     let dir = -normal;
     c.evaluate(
@@ -407,6 +514,9 @@ impl BowlSurface for RefinedQuery<'_> {
     }
     fn wood_at(&self, p: &Point3<f64>) -> WoodProperties {
         self.0.wood_at(p)
+    }
+    fn wood_over(&self, p: &Point3<f64>, footprint: &cell::wood::Footprint) -> WoodProperties {
+        self.0.wood_over(p, footprint)
     }
     fn world_from_bowl(&self) -> &Pose {
         self.0.world_from_bowl()

@@ -1006,7 +1006,7 @@ pub static KEYS: &[KeySpec] = &[
     },
     KeySpec {
         key: "sim.pad_rings",
-        doc: "rings n of the sander pad's contact sampling, 2n² cells: 6 (72 cells) keeps the contact force within 6.6 % of a 3456-cell reference on the wall with the fitted foam; 3 (18 cells) within 17.5 % at about 0.4 of the contact step's cost",
+        doc: "rings n of the sander pad's contact sampling, 2n² cells: 4 (32 cells) keeps the contact force within 3.6 % of a 13 824-cell reference on the wall and the flat with the fitted foam; 6 (72 cells) within 2.0 % at about 1.8 times the contact step's cost; 3 (18 cells) within 11 % at about 0.7 times",
         kind: KeyKind::Integer { min: 1, max: 24 },
         get: |s| Value::Integer(s.pad_rings as i64),
         set: |s, v| s.pad_rings = v.integer() as usize,

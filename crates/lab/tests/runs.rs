@@ -172,11 +172,15 @@ fn halving_the_scenario_physics_step_changes_the_force_rmse_by_under_2_percent()
 }
 
 #[test]
-fn the_coarse_pad_keeps_the_force_rmse_within_5_percent() {
-    // Protects `sim.pad_rings` as a speed setting: the default run sampled by 18 pad
-    // cells (3 rings) instead of 72 reads force RMSEs within 5 % of the default's.
+fn the_pad_sampling_is_converged_at_the_run_level() {
+    // Protects the default pad (4 rings, 32 cells) as resolved enough: the default run
+    // sampled by 72 cells (6 rings) reads force RMSEs within 2 % of the default's
+    // (measured 0.8 % and 0.9 %), and `sim.pad_rings = 3` (18 cells) as a speed setting
+    // within 5 % (measured 1.5 % and 1.1 %).
     let s = Scenario::default();
-    let mut coarse = s.clone();
-    coarse.pad_rings = 3;
-    assert_close("18 vs 72 cells", force_rmse(&coarse), force_rmse(&s), 0.05);
+    let default = force_rmse(&s);
+    let (mut fine, mut coarse) = (s.clone(), s.clone());
+    (fine.pad_rings, coarse.pad_rings) = (6, 3);
+    assert_close("72 vs 32 cells", force_rmse(&fine), default, 0.02);
+    assert_close("18 vs 32 cells", force_rmse(&coarse), default, 0.05);
 }

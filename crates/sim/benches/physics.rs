@@ -22,7 +22,7 @@ mod scenes;
 use scenes::{pad_down_above_bottom, pad_on_far_wall, sanding_cell};
 
 fn physics(c: &mut Criterion) {
-    // The default pad's sampling (6 rings, 72 cells).
+    // The default pad's sampling (4 rings, 32 cells).
     let rings = cell::sander::PadModel::default().rings;
     let mut cell = sanding_cell(sim::DEFAULT_STEP_S, pad_down_above_bottom, rings);
     c.bench_function("physics step, arm + sander in contact", |b| {

@@ -1,7 +1,7 @@
 //! Steps the bench's sanding scenes (pad on the bottom, pad tilted 10° on the wall) a
 //! fixed number of times, for instruction-count profiles of the contact step:
 //! `valgrind --tool=callgrind target/release/examples/contact_steps wall 2000 [rings]`
-//! (`rings`: the pad's sampling rings, default 6 = 72 cells).
+//! (`rings`: the pad's sampling rings, default 4 = 32 cells).
 //! Prints the mean contact force (so the work cannot be optimised away) and the time
 //! per step of the fastest 500-step chunk.
 
