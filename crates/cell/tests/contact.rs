@@ -25,6 +25,40 @@ fn to_world(bowl: &TrueBowl, s: &cell::SurfaceSample) -> (Point3<f64>, Vector3<f
     (t.transform_point(&s.closest), t.transform_vector(&s.normal))
 }
 
+/// A pad of `rings` rings with 6 cells in the first (fronts split `refine`), the
+/// reference, and the default pad, both with foam `foam` (N/mm³).
+fn reference_and_default(
+    foam: f64,
+    rings: usize,
+    refine: FrontRefinement,
+) -> (SanderContact, SanderContact) {
+    let pad = PadModel {
+        foam_modulus: foam,
+        ..PadModel::default()
+    };
+    let with = |pad| {
+        SanderContact::new(SanderModel {
+            pad,
+            ..SanderModel::default()
+        })
+    };
+    let fine = PadModel {
+        rings,
+        points_in_first_ring: 6,
+        refine_fronts: refine,
+        ..pad
+    };
+    (with(fine).unwrap(), with(pad).unwrap())
+}
+
+/// The world point of `bowl`'s surface nearest the bowl-frame point `at`, and the pad's
+/// axis pressing into it, its normal tilted `tilt_deg` about world y.
+fn pressing(bowl: &TrueBowl, at: Point3<f64>, tilt_deg: f64) -> (Point3<f64>, Vector3<f64>) {
+    let (closest, normal) = to_world(bowl, &bowl.closest_point(&at));
+    let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
+    (closest, tilt * -normal)
+}
+
 fn flat_bowl(wood: WoodProperties) -> NominalBowl {
     // A wide flat so the whole pad rests on it.
     let d = BowlDimensions::new(370.0, 60.0, 340.0).unwrap();
@@ -198,25 +232,8 @@ fn partial_contact_and_sampling_convergence() {
     )
     .unwrap();
     for (foam, worst_bound, mean_bound) in [(0.01, 0.025, 0.015), (0.05, 0.045, 0.03)] {
-        let pad = PadModel {
-            foam_modulus: foam,
-            ..PadModel::default()
-        };
-        let fine = SanderModel {
-            pad: PadModel {
-                rings: 24,
-                points_in_first_ring: 6,
-                refine_fronts: FrontRefinement::Everywhere,
-                ..pad
-            },
-            ..SanderModel::default()
-        };
-        let mut reference = SanderContact::new(fine).unwrap();
-        let mut coarse = SanderContact::new(SanderModel {
-            pad,
-            ..SanderModel::default()
-        })
-        .unwrap();
+        let (mut reference, mut coarse) =
+            reference_and_default(foam, 24, FrontRefinement::Everywhere);
         assert_eq!(reference.sample_count(), 3456);
         assert_eq!(coarse.sample_count(), 32);
         let mut errors = Vec::new();
@@ -229,9 +246,7 @@ fn partial_contact_and_sampling_convergence() {
             (150.0, 80.0, 15.0),
             (80.0, 10.0, 10.0),
         ] {
-            let (closest, normal) = to_world(&bowl, &bowl.closest_point(&Point3::new(x, 0.0, z)));
-            let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
-            let dir = tilt * -normal;
+            let (closest, dir) = pressing(&bowl, Point3::new(x, 0.0, z), tilt_deg);
             let depth = press_to(10.0, 30.0, |d| {
                 reference
                     .evaluate(
@@ -290,31 +305,10 @@ fn rim_corner_contact_is_resolved() {
     let rim = 0.5 * bowl.parts().dimensions.rim_diameter;
     let depth = bowl.parts().dimensions.depth;
     for foam in [0.01, 0.05] {
-        let pad = PadModel {
-            foam_modulus: foam,
-            ..PadModel::default()
-        };
-        let fine = SanderModel {
-            pad: PadModel {
-                rings: 48,
-                points_in_first_ring: 6,
-                ..pad
-            },
-            ..SanderModel::default()
-        };
-        let mut reference = SanderContact::new(fine).unwrap();
-        let mut coarse = SanderContact::new(SanderModel {
-            pad,
-            ..SanderModel::default()
-        })
-        .unwrap();
+        let (mut reference, mut coarse) =
+            reference_and_default(foam, 48, FrontRefinement::AtJunctions);
         for (over, tilt_deg) in [(8.0, 0.0f64), (4.0, 10.0)] {
-            let (closest, normal) = to_world(
-                &bowl,
-                &bowl.closest_point(&Point3::new(rim + over, 0.0, depth)),
-            );
-            let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
-            let dir = tilt * -normal;
+            let (closest, dir) = pressing(&bowl, Point3::new(rim + over, 0.0, depth), tilt_deg);
             // The depth for 10 N from the coarse pad (cheap; the two are compared at
             // the same poses).
             let press = press_to(10.0, 30.0, |d| {
@@ -562,9 +556,7 @@ fn fast_contact_matches_refined_query() {
         ];
         for (i, (at, tilt_deg, press)) in cases.into_iter().enumerate() {
             let on_the_corner = i + 1 == cases.len();
-            let (closest, normal) = to_world(&bowl, &bowl.closest_point(&at));
-            let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
-            let dir = tilt * -normal;
+            let (closest, dir) = pressing(&bowl, at, tilt_deg);
             for k in 0..8 {
                 let t = k as f64 * 7.5e-3 / 8.0;
                 let tool = ToolState {
@@ -629,10 +621,8 @@ fn test_bowl(seed: u64) -> TrueBowl {
 /// and 45° so the far side's samples come and go: the tool at time `t` (s).
 fn down_the_wall(bowl: &TrueBowl, t: f64) -> ToolState {
     let z = 90.0 - 30.0 * t;
-    let (closest, normal) = to_world(bowl, &bowl.closest_point(&Point3::new(140.0, 0.0, z)));
     let tilt_deg = 30.0 + 15.0 * (std::f64::consts::TAU * 0.7 * t).sin();
-    let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_deg.to_radians());
-    let dir = tilt * -normal;
+    let (closest, dir) = pressing(bowl, Point3::new(140.0, 0.0, z), tilt_deg);
     let press = (40.0 - 45.0 * t).max(-0.6);
     ToolState {
         linear_velocity: Vector3::new(0.0, 0.0, -30.0),
@@ -703,9 +693,7 @@ fn coherent_evaluation_equals_the_stand_alone_one_when_the_pad_leaves() {
     // Off the wall by 45·(1 − cos) − 0.5 mm: from 0.5 mm pressed out to ≈ 90 mm, 1 Hz.
     let off = |t: f64| 45.0 * (1.0 - (TAU * t).cos()) - 0.5;
     let touching = coherent_matches_stand_alone(8, 6000, |bowl, t| {
-        let (closest, normal) = to_world(bowl, &bowl.closest_point(&Point3::new(140.0, 0.0, 60.0)));
-        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 20f64.to_radians());
-        let dir = tilt * -normal;
+        let (closest, dir) = pressing(bowl, Point3::new(140.0, 0.0, 60.0), 20.0);
         ToolState {
             linear_velocity: -dir * (45.0 * TAU * (TAU * t).sin()),
             ..ToolState::at_rest(pose(closest - dir * off(t), dir), t)

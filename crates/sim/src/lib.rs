@@ -25,15 +25,15 @@
 //! README). The build targets the building CPU (`.cargo/config.toml`; AVX2 here),
 //! which computes the same bits as a baseline x86-64 build with fewer instructions:
 //!
-//! | scene | per step | at c439cfe, baseline x86-64 build | the 64-cell refined pad | before surface patches |
-//! | --- | --- | --- | --- | --- |
-//! | pad tilted 10° on the wall, 100 N, 0.5 ms step | 69 k | 91 k (0.4 ms) | 108 k | 134 k |
-//! | pad flat on the bottom, every cell pressed | 82 k | 111 k | 104 k (64 cells) | 112 k |
-//! | `bowlsand run` (55 s, logs and figures) | 2.80 G in all (0.5 ms step; 3.39 G at 0.4 ms) | 4.66 G (0.4 ms) | 6.30 G (6.06 G with LTO) | 7.13 G |
+//! | scene | per step (32 cells over their areas) | 72 cells sampled at their points | at c439cfe, baseline x86-64 build | the 64-cell refined pad | before surface patches |
+//! | --- | --- | --- | --- | --- | --- |
+//! | pad tilted 10° on the wall, 100 N, 0.5 ms step | 45 k | 69 k | 91 k (0.4 ms) | 108 k | 134 k |
+//! | pad flat on the bottom, every cell pressed | 52 k | 82 k | 111 k | 104 k (64 cells) | 112 k |
+//! | `bowlsand run` (55 s, logs and figures) | 2.28 G in all | 2.80 G (3.39 G at 0.4 ms) | 4.66 G (0.4 ms) | 6.30 G (6.06 G with LTO) | 7.13 G |
 //!
 //! The same run without a bowl (`--set tool.kind=none`, the same plan) takes 1.13 G:
-//! the plant, sensor, controller and log are 40 % of a run, the bowl and the pad's
-//! contact the other 60 %. Of the baseline build's run (2026-12-18, the 72-cell pad)
+//! the plant, sensor, controller and log are half of a run, the bowl and the pad's
+//! contact the other half. Of the baseline build's run (2026-12-18, the 72-cell pad)
 //! the `cell` crate's per-pad-sample work was 53 % — the patch query of each sample
 //! in reach ≈ 20 % (`cell::sander::SanderContact::evaluate_tracking`: the
 //! out-of-round surface's second-order model with the four waves evaluated afresh,
@@ -42,19 +42,21 @@
 //! (pressure, friction, moments, removal) ≈ 27 % — then the plant 23 %, the
 //! kinematics 8 %, the sensor 5 %, the log 4 %. From 6.30 G: the pad's layout
 //! (−1.1 G: 72 unsplit cells instead of 64 with their fronts split 2×2, more accurate
-//! on the wall, see `cell::sander::PadModel`), whole-program optimisation (−0.25 G),
-//! the log's formatting (−0.23 G), the JR3's paired noise, the plant's sparse coupling
-//! products and smaller things (−0.1 G), the CPU's own instructions (−0.91 G), and the
-//! sines of the waviness (instead of a table) and of the plant's joint angles (instead
-//! of libm's) from `arm::math::sin_cos_array`, vectorised (−0.09 G), and the links' mass
-//! matrix rebuilt every 2 ms instead of every step (−0.25 G,
-//! [`SimConfig::inertia_refresh_s`]), the JR3 noise's Box–Muller sines without libm
-//! (−0.02 G); then the scenarios' physics step from 0.4 to 0.5 ms, as accurate by
-//! the step-halving criterion (−0.56 G, `lab::scenario::DEFAULT_PHYSICS_STEP_S`), and
-//! each answered pad sample's point and sag computed once instead of twice (−0.02 G).
-//! The 4 µs step would need the contact step's wall time (10–12 µs quiet) cut
-//! 2.5–3-fold; its instructions are already fewer than MuJoCo's tool-in-bowl step's
-//! (69 k for 72 pad cells against 84–93 k for 4–4.6 contacts).
+//! on the wall), whole-program optimisation (−0.25 G), the log's formatting (−0.23 G),
+//! the JR3's paired noise, the plant's sparse coupling products and smaller things
+//! (−0.1 G), the CPU's own instructions (−0.91 G), and the sines of the waviness
+//! (instead of a table) and of the plant's joint angles (instead of libm's) from
+//! `arm::math::sin_cos_array`, vectorised (−0.09 G), and the links' mass matrix
+//! rebuilt every 2 ms instead of every step (−0.25 G, [`SimConfig::inertia_refresh_s`]),
+//! the JR3 noise's Box–Muller sines without libm (−0.02 G); then the scenarios'
+//! physics step from 0.4 to 0.5 ms, as accurate by the step-halving criterion
+//! (−0.56 G, `lab::scenario::DEFAULT_PHYSICS_STEP_S`), each answered pad sample's
+//! point and sag computed once instead of twice (−0.02 G), and 32 cells each taken
+//! over its area instead of 72 sampled at their points (−0.52 G; more accurate, see
+//! `cell::sander::PadModel`: a cell costs ≈ 1.2 times what a point-sampled one did).
+//! The contact step (7–8.4 µs) is now about MuJoCo's tool-in-bowl step (8 µs, 84–93 k
+//! instructions for 4–4.6 contacts) but about twice the 4 µs the issue asks; 18 cells
+//! (`sim.pad_rings = 3`) take 4.8–5.4 µs at three times the sampling error.
 
 #![warn(missing_docs)]
 
