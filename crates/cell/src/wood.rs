@@ -192,7 +192,16 @@ impl WoodGrain {
             (self.indicator_integral(centre + half) - self.indicator_integral(centre - half))
                 / (2.0 * half)
         };
-        self.properties(b)
+        // The footprint is a mixture of the two woods (the bands' ramps are a few per
+        // cent of a ring) in the proportion `b`: its mean of each property is the
+        // mixture's, which for the Preston coefficient (∝ 1/h) is not the value at the
+        // mean hardness — that would read 40 % less removal at a latewood share of 0.35.
+        let (e, l) = (&self.earlywood, &self.latewood);
+        let late_preston = e.preston * (e.relative_hardness / l.relative_hardness);
+        WoodProperties {
+            preston: e.preston + (late_preston - e.preston) * b,
+            ..self.properties(b)
+        }
     }
 }
 
@@ -303,6 +312,20 @@ mod tests {
         let averaged = g.mean_over(&p, &foot(4.0, 1.0)).friction;
         assert!(
             (averaged - direct).abs() < 1e-4,
+            "{averaged} against {direct}"
+        );
+        // The Preston coefficient is the mixture's, not the one at the mean hardness:
+        // within the ramps' share of the direct average.
+        let direct = (0..n)
+            .map(|i| {
+                let u = -half + (i as f64 + 0.5) / n as f64 * 2.0 * half;
+                g.at(&(p + across * (1.0 + u))).preston
+            })
+            .sum::<f64>()
+            / n as f64;
+        let averaged = g.mean_over(&p, &foot(4.0, 1.0)).preston;
+        assert!(
+            (averaged - direct).abs() < 0.03 * direct,
             "{averaged} against {direct}"
         );
     }
