@@ -162,12 +162,13 @@ impl WoodGrain {
     }
 
     /// Wood properties averaged over a pad cell's footprint around `p` (bowl frame, mm):
-    /// the latewood indicator's mean over the ring phases the footprint spans (the phase
-    /// `ρ/w` is linear across it, `∇(ρ/w) = ρ̂/w`; its spread is taken as uniform with
-    /// the footprint's variance, offset by the footprint's mean), then the properties
-    /// of that mean. Point sampling a cell wider than a ring aliases the bands: on 2–5
-    /// mm rings the friction force of 13 mm cells was then up to 20 % off, and 3.5 %
-    /// with this average (test `partial_contact_and_sampling_convergence`).
+    /// the latewood indicator's mean `b̄` over the ring phases the footprint spans (the
+    /// phase `ρ/w` is linear across it, `∇(ρ/w) = ρ̂/w`; its spread is taken as uniform
+    /// with the footprint's variance, offset by the footprint's mean), then the two
+    /// woods' mixture in that proportion (stiffness, friction and Preston coefficient
+    /// each `(1 − b̄)·early + b̄·late`). Point sampling a cell wider than a ring aliases
+    /// the bands: on 2–5 mm rings the friction force of 13 mm cells was then up to 20 %
+    /// off, and 3.5 % with this average (test `partial_contact_and_sampling_convergence`).
     #[inline(always)]
     pub fn mean_over(&self, p: &Point3<f64>, f: &Footprint) -> WoodProperties {
         let d = p - self.pith_point;
