@@ -275,12 +275,15 @@ pub fn revolution_hessian(
     if near_junction(profile, s, reach) {
         return None;
     }
-    Some(match wall_curvatures(profile, s) {
-        Some(((k_m, t_m), (k_h, t_h))) => {
-            -(t_m * t_m.transpose() * k_m + t_h * t_h.transpose() * k_h)
-        }
-        None => Matrix3::zeros(),
-    })
+    if s.segment != ProfileSegment::Wall {
+        return Some(Matrix3::zeros());
+    }
+    let irc = 1.0 / (s.closest.x * s.closest.x + s.closest.y * s.closest.y).sqrt();
+    let t_h = Vector3::new(-s.closest.y * irc, s.closest.x * irc, 0.0);
+    let t_m = s.normal.cross(&t_h);
+    let n_r = (s.normal.x * s.closest.x + s.normal.y * s.closest.y) * irc;
+    let (k_m, k_h) = (profile.wall_curvature(s.profile_r, s.profile_z), -n_r * irc);
+    Some(-(t_m * t_m.transpose() * k_m + t_h * t_h.transpose() * k_h))
 }
 
 /// The quadratic forms `(aᵀHa, bᵀHb)` of [`revolution_hessian`]'s `H` along two
@@ -310,27 +313,6 @@ pub fn revolution_curvature_along(
         -(k_m * tm * tm + k_h * th * th)
     };
     (form(a), form(b))
-}
-
-/// On the wall, the meridian curvature `κ_m` with its tangent `t_m = n × t_h` and the
-/// hoop curvature `κ_h = −n_r/r` with the horizontal tangent `t_h`, 1/mm; `None`
-/// elsewhere.
-#[inline]
-#[allow(clippy::type_complexity)]
-fn wall_curvatures(
-    profile: &BowlProfile,
-    s: &SurfaceSample,
-) -> Option<((f64, Vector3<f64>), (f64, Vector3<f64>))> {
-    let rc2 = s.closest.x * s.closest.x + s.closest.y * s.closest.y;
-    if s.segment != ProfileSegment::Wall || rc2 <= 0.0 {
-        return None;
-    }
-    let irc = 1.0 / rc2.sqrt();
-    let t_h = Vector3::new(-s.closest.y * irc, s.closest.x * irc, 0.0);
-    let t_m = s.normal.cross(&t_h);
-    let n_r = (s.normal.x * s.closest.x + s.normal.y * s.closest.y) * irc;
-    let k_m = profile.wall_curvature(s.profile_r, s.profile_z);
-    Some(((k_m, t_m), (-n_r * irc, t_h)))
 }
 
 /// Meridian arc length at a profile point: `r` on the flat, `a + L(t)` on the wall,

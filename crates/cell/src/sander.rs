@@ -619,9 +619,11 @@ fn cell_contact<S: BowlSurface + ?Sized>(
 }
 
 /// How many times a pad cell by the rim's corner is split 2×2 where the corner still
-/// crosses its parts. Against a 13 824-cell reference, pads on and just inside the rim
-/// at 0–30° with the 32-cell pad: normal force 17.8 % off on average unsplit (split once
-/// where partly pressed), 4.9 % split twice, 3.0 % three times; a fourth changes < 0.2 %.
+/// crosses its parts. Against a 13 824-cell reference, the 32-cell pad with the fitted
+/// foam on and just inside the rim at 0–30° and across the flat's edge, the normal force
+/// on an orbit's mean is off by 3.0 % on average split three times, 4.9 % twice, 17.8 %
+/// once, and 24.3 % split once only where partly pressed (the former rule); a fourth
+/// split gives 2.8 % at several times the queries.
 const RIM_CORNER_SPLITS: u32 = 3;
 
 /// A rectangle of the pad to split: its centre's pad offset (mm), radial direction, radial
@@ -637,7 +639,7 @@ struct SplitRegion {
 
 /// The contact of `region` (pad point `point`, surface sample `s`) summed over its 2×2
 /// sub-cells: from the second-order model `local` where there is one, else queried
-/// exactly and, next to a junction, split again up to `splits` times in all.
+/// exactly and, by the rim's corner, split again, `splits` levels in all.
 fn split_cell<S: BowlSurface + ?Sized>(
     bowl: &S,
     frame: &CellFrame,
