@@ -24,9 +24,9 @@ use scenes::{pad_down_above_bottom, pad_on_far_wall, sanding_cell};
 fn physics(c: &mut Criterion) {
     // The default pad's sampling (4 rings, 32 cells).
     let rings = cell::sander::PadModel::default().rings;
-    let mut cell = sanding_cell(sim::DEFAULT_STEP_S, pad_down_above_bottom, rings);
+    let mut bottom = sanding_cell(sim::DEFAULT_STEP_S, pad_down_above_bottom, rings);
     c.bench_function("physics step, arm + sander in contact", |b| {
-        b.iter(|| cell.step().unwrap())
+        b.iter(|| bottom.step().unwrap())
     });
     let mut wall = sanding_cell(sim::DEFAULT_STEP_S, pad_on_far_wall, rings);
     c.bench_function("physics step, arm + sander tilted on the wall", |b| {
@@ -42,17 +42,17 @@ fn physics(c: &mut Criterion) {
         b.iter(|| free.step().unwrap())
     });
 
-    let q: JointVector = cell.plant_state().q;
-    let v: JointVector = cell.plant_state().v;
-    let d = cell.dynamics().clone();
+    let q: JointVector = bottom.plant_state().q;
+    let v: JointVector = bottom.plant_state().v;
+    let d = bottom.dynamics().clone();
     c.bench_function("part: jacobian_and_tool", |b| {
         b.iter(|| jacobian_and_tool(d.arm(), black_box(&q)))
     });
     c.bench_function("part: inertia_and_bias", |b| {
         b.iter(|| inertia_and_bias(&d, black_box(&q), &v, Effects::RIGID_BODY, None).unwrap())
     });
-    let bowl = cell.bowl().unwrap().clone();
-    let tool = cell.probe().tool;
+    let bowl = bottom.bowl().unwrap().clone();
+    let tool = bottom.probe().tool;
     let mut sander = SanderContact::new(Default::default()).unwrap();
     let state = ToolState {
         pose: tool.to_pose(),
@@ -64,13 +64,13 @@ fn physics(c: &mut Criterion) {
         &format!("part: sander contact ({} pad cells)", sander.sample_count()),
         |b| b.iter(|| *sander.evaluate(&bowl, black_box(&state))),
     );
-    let mut removal = cell.removal().unwrap().clone();
+    let mut removal = bottom.removal().unwrap().clone();
     sander.evaluate(&bowl, &state);
     c.bench_function("part: removal deposit", |b| {
         b.iter(|| removal.deposit(black_box(&sander), 2.5e-4))
     });
-    let drives = cell.drives().clone();
-    let plant0 = *cell.plant_state();
+    let drives = bottom.drives().clone();
+    let plant0 = *bottom.plant_state();
     let input = sim::plant::DriveInput::Voltage(JointVector::repeat(1.0));
     c.bench_function("part: plant step (drives + links, implicit)", |b| {
         b.iter(|| {
