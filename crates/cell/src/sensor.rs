@@ -46,7 +46,7 @@
 mod filter;
 
 use hw::{ForceCalibration, RawWrench};
-use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3, Vector6};
 
 use crate::error::{CellError, in_range, non_negative, positive};
 use crate::rng::SplitMix64;
@@ -293,19 +293,12 @@ impl Jr3Model {
 
     /// Measuring range, N and N·mm.
     pub fn range(&self) -> Wrench {
-        Wrench {
-            force: Vector3::new(self.range[0], self.range[1], self.range[2]),
-            moment: Vector3::new(self.range[3], self.range[4], self.range[5]),
-        }
+        Wrench::from_vector(&Vector6::from(self.range))
     }
 
     /// One count on each axis, N and N·mm: the sensor's resolution.
     pub fn resolution(&self) -> Wrench {
-        let l = &self.lsb;
-        Wrench {
-            force: Vector3::new(l[0], l[1], l[2]),
-            moment: Vector3::new(l[3], l[4], l[5]),
-        }
+        Wrench::from_vector(&Vector6::from(self.lsb))
     }
 
     /// The true (noise-free, unfiltered) wrench the sensor applies to the tool, sensor
@@ -371,9 +364,7 @@ impl Jr3State {
         }
         if !self.primed {
             // The JR3's filters have settled on the load before the run starts.
-            let mut w0 = [0.0; 6];
-            w0.copy_from_slice(w.as_slice());
-            self.filter = LowPassState::settled(&w0);
+            self.filter = LowPassState::settled(&w.into());
             self.primed = true;
         }
         let y = self.filter.step(&m.filter, &x);
@@ -389,13 +380,11 @@ impl Jr3State {
         if over {
             self.overloads += 1;
         }
-        let quantised = Wrench {
-            force: Vector3::new(q[0], q[1], q[2]),
-            moment: Vector3::new(q[3], q[4], q[5]),
-        };
         self.last = RawWrench {
             time_s,
-            channels: m.calibration.channels(&quantised),
+            channels: m
+                .calibration
+                .channels(&Wrench::from_vector(&Vector6::from(q))),
         };
         self.last
     }
@@ -493,7 +482,7 @@ mod tests {
             moment: Vector3::zeros(),
         };
         let raw = Jr3State::new(1).sample(&m, &loaded_by(&one_kg), 0.0);
-        let rec = m.calibration().matrix() * nalgebra::Vector6::from(raw.channels);
+        let rec = m.calibration().matrix() * Vector6::from(raw.channels);
         assert!((rec[2] - (0.432 * 9.81 + 0.038)).abs() < 2e-3, "{}", rec[2]);
         assert!(Jr3Model::new(*m.spec(), NO_TOOL, ForceCalibration::thesis_jr3(), 0.0).is_err());
     }

@@ -303,28 +303,24 @@ mod tests {
         // 2 mm of standard deviation, offset 1 mm: the direct average over ±√3·2 mm.
         let half = 3f64.sqrt() * 2.0;
         let n = 20_000;
-        let direct = (0..n)
-            .map(|i| {
-                let u = -half + (i as f64 + 0.5) / n as f64 * 2.0 * half;
-                g.at(&(p + across * (1.0 + u))).friction
-            })
-            .sum::<f64>()
-            / n as f64;
-        let averaged = g.mean_over(&p, &foot(4.0, 1.0)).friction;
+        let direct = |property: fn(&WoodProperties) -> f64| {
+            (0..n)
+                .map(|i| {
+                    let u = -half + (i as f64 + 0.5) / n as f64 * 2.0 * half;
+                    property(&g.at(&(p + across * (1.0 + u))))
+                })
+                .sum::<f64>()
+                / n as f64
+        };
+        let averaged = g.mean_over(&p, &foot(4.0, 1.0));
+        let (direct_friction, averaged_friction) = (direct(|w| w.friction), averaged.friction);
         assert!(
-            (averaged - direct).abs() < 1e-4,
-            "{averaged} against {direct}"
+            (averaged_friction - direct_friction).abs() < 1e-4,
+            "{averaged_friction} against {direct_friction}"
         );
         // The Preston coefficient is the mixture's, not the one at the mean hardness:
         // within the ramps' share of the direct average.
-        let direct = (0..n)
-            .map(|i| {
-                let u = -half + (i as f64 + 0.5) / n as f64 * 2.0 * half;
-                g.at(&(p + across * (1.0 + u))).preston
-            })
-            .sum::<f64>()
-            / n as f64;
-        let averaged = g.mean_over(&p, &foot(4.0, 1.0)).preston;
+        let (direct, averaged) = (direct(|w| w.preston), averaged.preston);
         assert!(
             (averaged - direct).abs() < 0.03 * direct,
             "{averaged} against {direct}"
