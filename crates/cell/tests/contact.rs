@@ -92,6 +92,23 @@ fn press_to(target: f64, hi: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// How far (mm) the pad of `c` must press along `dir` past `closest` (world) for a
+/// normal force of 10 N at rest, searched from 20 mm clear to 10 mm in.
+fn depth_for_10_n(
+    c: &mut SanderContact,
+    bowl: &TrueBowl,
+    closest: Point3<f64>,
+    dir: Vector3<f64>,
+) -> f64 {
+    press_to(10.0, 30.0, |d| {
+        c.evaluate(
+            bowl,
+            &ToolState::at_rest(pose(closest + dir * (d - 20.0), dir), 0.0),
+        )
+        .normal_force
+    }) - 20.0
+}
+
 /// Static contact equilibrium: pressing the flat pad with 10 N on flat wood gives the
 /// penetration the series stiffness predicts, δ = F/(k_s·πR²), with no tangential force
 /// or moment.
@@ -247,14 +264,7 @@ fn partial_contact_and_sampling_convergence() {
             (80.0, 10.0, 10.0),
         ] {
             let (closest, dir) = pressing(&bowl, Point3::new(x, 0.0, z), tilt_deg);
-            let depth = press_to(10.0, 30.0, |d| {
-                reference
-                    .evaluate(
-                        &bowl,
-                        &ToolState::at_rest(pose(closest + dir * (d - 20.0), dir), 0.0),
-                    )
-                    .normal_force
-            }) - 20.0;
+            let depth = depth_for_10_n(&mut reference, &bowl, closest, dir);
             let mut worst: f64 = 0.0;
             for k in 0..16 {
                 let t = k as f64 * 7.5e-3 / 16.0;
@@ -311,14 +321,7 @@ fn rim_corner_contact_is_resolved() {
             let (closest, dir) = pressing(&bowl, Point3::new(rim + over, 0.0, depth), tilt_deg);
             // The depth for 10 N from the coarse pad (cheap; the two are compared at
             // the same poses).
-            let press = press_to(10.0, 30.0, |d| {
-                coarse
-                    .evaluate(
-                        &bowl,
-                        &ToolState::at_rest(pose(closest + dir * (d - 20.0), dir), 0.0),
-                    )
-                    .normal_force
-            }) - 20.0;
+            let press = depth_for_10_n(&mut coarse, &bowl, closest, dir);
             let (mut worst, mut sums): (f64, (f64, f64)) = (0.0, (0.0, 0.0));
             for k in 0..16 {
                 let t = k as f64 * 7.5e-3 / 16.0;
