@@ -361,6 +361,7 @@ mod tests {
             failed: None,
             shared_with: None,
             overrange: None,
+            free_air: None,
         };
         let (a, b) = (loss(&[mk(2.0)]), loss(&[mk(0.5)]));
         assert!((a - b).abs() < 1e-12 && (a - 2f64.ln().powi(2)).abs() < 1e-12);

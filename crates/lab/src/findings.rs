@@ -266,6 +266,7 @@ mod tests {
                 failed: None,
                 shared_with: None,
                 overrange: None,
+                free_air: None,
             })
             .collect()
     }

@@ -10,6 +10,10 @@
 //! Rows with identical parameters (the thesis repeats some runs in several tables)
 //! are run once and share the result, except the repeated trials of Table 5.7, which
 //! differ in their noise seed as the real trials differed in their noise.
+//!
+//! When PI/PD rows are among them, a ladder of free-air passes runs beside them
+//! ([`FreeAirLimit`]): how much proportional force feedback the simulated arm holds
+//! before contact, set against the rows' own `KP_f/K_t` where they go unstable.
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -240,6 +244,92 @@ pub struct RowResult {
     /// Whether, when and how far the run read beyond the JR3's force range (`None`
     /// if it stayed within it or did not run).
     pub overrange: Option<Overrange>,
+    /// For a PI/PD row: how much proportional force feedback the simulated arm takes
+    /// in free air (measured once per reproduction that has such a row).
+    pub free_air: Option<FreeAirLimit>,
+}
+
+/// Proportional force-to-position gains `KP_f/K_t` of the free-air ladder, mm/N
+/// ([`FreeAirLimit`]): about a factor of 2 apart, from a tenth of the thesis's
+/// smallest PI/PD gain (0.05 mm/N, Table 5.9 Test 7) to above its largest (1.2 mm/N,
+/// Table 5.11).
+pub const FREE_AIR_GAINS_MM_PER_N: [f64; 9] = [0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0];
+
+/// How much proportional force feedback the simulated arm holds in free air.
+///
+/// Before contact the sensor reads the tool's own inertia (the 0.75 kg below the
+/// gauge): a force law with a proportional path `KP_f/K_t` (mm/N) moves `p_o` by that
+/// much per newton of it, and the loop `p_o → servo → tool acceleration → reading`
+/// is stable only while `m ω² |T(jω)| KP_f/K_t < 1` wherever its phase turns by
+/// 180° (`T`: the arm's response to `p_o`, with the sensor's filter). Measured on
+/// [`free_air_scenario`] at each [`FREE_AIR_GAINS_MM_PER_N`]: a pass is stable when
+/// it runs to its end and its reading never exceeds the normal-force setpoint
+/// `F_N` (a free-air reading that large is the loop driving the tool, not the tool's
+/// weight or the arm's path). The first unstable gain up the ladder ends it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FreeAirLimit {
+    /// Largest ladder gain below [`Self::unstable_mm_per_n`] whose pass was stable,
+    /// mm/N (`None`: not even the smallest).
+    pub stable_mm_per_n: Option<f64>,
+    /// Smallest ladder gain whose pass went unstable, mm/N (`None`: none did).
+    pub unstable_mm_per_n: Option<f64>,
+}
+
+impl FreeAirLimit {
+    /// The limit from the ladder's outcomes, `stable[i]` for
+    /// [`FREE_AIR_GAINS_MM_PER_N`]`[i]`.
+    pub fn from_ladder(stable: &[bool; FREE_AIR_GAINS_MM_PER_N.len()]) -> Self {
+        let first_unstable = stable.iter().position(|s| !s);
+        let below = first_unstable.unwrap_or(stable.len());
+        Self {
+            stable_mm_per_n: below.checked_sub(1).map(|i| FREE_AIR_GAINS_MM_PER_N[i]),
+            unstable_mm_per_n: first_unstable.map(|i| FREE_AIR_GAINS_MM_PER_N[i]),
+        }
+    }
+
+    /// `stable up to 0.01 mm/N, unstable from 0.02 mm/N`.
+    pub fn describe(&self) -> String {
+        match (self.stable_mm_per_n, self.unstable_mm_per_n) {
+            (Some(s), Some(u)) => format!("stable up to {s} mm/N, unstable from {u} mm/N"),
+            (None, Some(u)) => format!("unstable even at {u} mm/N"),
+            (Some(s), None) => format!("stable up to {s} mm/N, the most tried"),
+            (None, None) => "not measured".to_string(),
+        }
+    }
+}
+
+/// The free-air pass that measures [`FreeAirLimit`] at gain `g` (mm/N): `base` with no
+/// bowl, the force loop on from the start as a proportional law (PI with `KI_f = 0`,
+/// `K_t = 1 N/mm`, `KP_f = g`), and neither the range nor the frozen-reading stop
+/// (their readings are what the ladder judges).
+pub fn free_air_scenario(base: &Scenario, g: f64) -> Scenario {
+    let mut s = base.clone();
+    s.name = format!("free-air-gain-{g}");
+    s.description = format!("free air, proportional force feedback {g} mm/N");
+    s.tool = ToolKind::None;
+    let c = &mut s.controller;
+    c.law = LawKind::Pi;
+    c.activation = Activation::FromStart;
+    (c.kp_f_x, c.kp_f_z, c.ki_f, c.k_t) = (g, g, 0.0, 1.0);
+    c.stop_on_overrange = false;
+    c.frozen_reading_ticks = 0;
+    s
+}
+
+/// Whether a free-air pass held ([`FreeAirLimit`]'s criterion).
+fn free_air_stable(r: &Result<RunRecord, LabError>) -> bool {
+    match r {
+        Ok(r) => r.stop.is_none() && r.metrics.peak_force.0 < r.scenario.normal_force_n,
+        Err(_) => false,
+    }
+}
+
+/// A PI/PD row's largest proportional force-to-position gain `KP_f/K_t`, mm/N.
+pub fn proportional_gain_mm_per_n(r: &ThesisRow) -> Option<f64> {
+    match (r.controller.as_str(), r.kp_f, r.k_t) {
+        ("PI/PD", Some((x, z)), Some(k)) if k > 0.0 => Some(x.max(z) / k),
+        _ => None,
+    }
 }
 
 /// A run whose force reading left the JR3's range (±100 N on x and y): the sign of a
@@ -324,41 +414,23 @@ pub fn reproduce(
             }
         }
     }
-    let results: Vec<Mutex<Option<Result<RunRecord, LabError>>>> =
-        unique.iter().map(|_| Mutex::new(None)).collect();
-    let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
-    let total = unique.len();
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.clamp(1, 64) {
-            scope.spawn(|| {
-                loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    if k >= total {
-                        break;
-                    }
-                    let mut r = run(&scenarios[unique[k]], None, &mut |_| {});
-                    if let (Ok(record), Some(dir)) = (&r, plots_dir) {
-                        if let Err(e) = run_figures(record, &dir.join(&record.scenario.name)) {
-                            r = Err(e);
-                        }
-                    }
-                    if let Ok(mut slot) = results[k].lock() {
-                        *slot = Some(r);
-                    }
-                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-                }
-            });
-        }
-    });
-    let mut records: Vec<Result<RunRecord, LabError>> = Vec::with_capacity(total);
-    for m in results {
-        let slot = m.into_inner().ok().flatten();
-        records.push(slot.unwrap_or(Err(LabError::Reproduction {
-            row: "a run".into(),
-            reason: "its worker thread stopped".into(),
-        })));
-    }
+    // The free-air ladder runs beside the rows when a PI/PD row needs it.
+    let ladder: Vec<Scenario> = if rows.iter().any(|r| proportional_gain_mm_per_n(r).is_some()) {
+        FREE_AIR_GAINS_MM_PER_N
+            .iter()
+            .map(|&g| free_air_scenario(base, g))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let work: Vec<&Scenario> = unique
+        .iter()
+        .map(|&u| &scenarios[u])
+        .chain(&ladder)
+        .collect();
+    let records = run_pool(&work, jobs, unique.len(), plots_dir, progress);
+    let free_air = (!ladder.is_empty())
+        .then(|| FreeAirLimit::from_ladder(&ladder_outcomes(&records[unique.len()..])));
     let mut out = Vec::with_capacity(rows.len());
     for (i, row) in rows.into_iter().enumerate() {
         let k = run_of[i];
@@ -379,10 +451,92 @@ pub fn reproduce(
             overrange,
             shared_with: (first != i).then(|| out_label(&out, first)),
             scenario: scenarios[i].clone(),
+            free_air: free_air.filter(|_| proportional_gain_mm_per_n(&row).is_some()),
             row,
         });
     }
     Ok(out)
+}
+
+/// Runs every scenario of `work` on `jobs` threads, the results in `work`'s order;
+/// `progress` gets (runs done, runs in all) after each. The first `rows` runs are
+/// kept whole, their figures in `plots_dir/NAME/` when given; the others (the
+/// free-air ladder, judged by its stop and metrics) drop their logs as they finish,
+/// so that a reproduction's memory stays that of its rows.
+fn run_pool(
+    work: &[&Scenario],
+    jobs: usize,
+    rows: usize,
+    plots_dir: Option<&std::path::Path>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Vec<Result<RunRecord, LabError>> {
+    let results: Vec<Mutex<Option<Result<RunRecord, LabError>>>> =
+        work.iter().map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let total = work.len();
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, 64) {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    if k >= total {
+                        break;
+                    }
+                    let mut r = run(work[k], None, &mut |_| {});
+                    if k >= rows {
+                        if let Ok(record) = &mut r {
+                            record.log = Vec::new();
+                            record.removal = None;
+                        }
+                    } else if let (Ok(record), Some(dir)) = (&r, plots_dir)
+                        && let Err(e) = run_figures(record, &dir.join(&record.scenario.name))
+                    {
+                        r = Err(e);
+                    }
+                    if let Ok(mut slot) = results[k].lock() {
+                        *slot = Some(r);
+                    }
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                }
+            });
+        }
+    });
+    results
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .ok()
+                .flatten()
+                .unwrap_or(Err(LabError::Reproduction {
+                    row: "a run".into(),
+                    reason: "its worker thread stopped".into(),
+                }))
+        })
+        .collect()
+}
+
+/// [`FreeAirLimit`] of `base`'s cell and servo gains, with each ladder gain's
+/// outcome (true: stable), measured on `jobs` threads.
+pub fn free_air_limit(
+    base: &Scenario,
+    jobs: usize,
+) -> (FreeAirLimit, [bool; FREE_AIR_GAINS_MM_PER_N.len()]) {
+    let ladder: Vec<Scenario> = FREE_AIR_GAINS_MM_PER_N
+        .iter()
+        .map(|&g| free_air_scenario(base, g))
+        .collect();
+    let work: Vec<&Scenario> = ladder.iter().collect();
+    let records = run_pool(&work, jobs, 0, None, &|_, _| {});
+    let stable = ladder_outcomes(&records);
+    (FreeAirLimit::from_ladder(&stable), stable)
+}
+
+/// Each ladder run's outcome (true: stable), in [`FREE_AIR_GAINS_MM_PER_N`]'s order.
+fn ladder_outcomes(
+    records: &[Result<RunRecord, LabError>],
+) -> [bool; FREE_AIR_GAINS_MM_PER_N.len()] {
+    std::array::from_fn(|i| records.get(i).is_some_and(free_air_stable))
 }
 
 #[cfg(feature = "plots")]
@@ -523,6 +677,56 @@ pub fn agreement<'a>(results: impl IntoIterator<Item = &'a RowResult>) -> Agreem
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_free_air_limit_is_the_first_instability_up_the_ladder() {
+        // Property: the limit brackets the first unstable gain, whatever follows it,
+        // and the ends of the ladder read as such.
+        let mut stable = [true; FREE_AIR_GAINS_MM_PER_N.len()];
+        let all = FreeAirLimit::from_ladder(&stable);
+        assert_eq!(
+            (all.stable_mm_per_n, all.unstable_mm_per_n),
+            (Some(2.0), None)
+        );
+        assert_eq!(all.describe(), "stable up to 2 mm/N, the most tried");
+        stable[2] = false;
+        stable[5] = false;
+        let l = FreeAirLimit::from_ladder(&stable);
+        assert_eq!(
+            (l.stable_mm_per_n, l.unstable_mm_per_n),
+            (Some(0.01), Some(0.02))
+        );
+        assert_eq!(
+            l.describe(),
+            "stable up to 0.01 mm/N, unstable from 0.02 mm/N"
+        );
+        stable[0] = false;
+        let none = FreeAirLimit::from_ladder(&stable);
+        assert_eq!(
+            (none.stable_mm_per_n, none.unstable_mm_per_n),
+            (None, Some(0.005))
+        );
+        assert_eq!(none.describe(), "unstable even at 0.005 mm/N");
+    }
+
+    #[test]
+    fn pi_rows_carry_their_proportional_force_feedback() {
+        // Property: KP_f/K_t of the PI/PD rows as printed (Table 5.11's PI/PD: 0.3 at
+        // K_t 0.25 is 1.2 mm/N; Table 5.10 Test 10: max(0.5, 0.3)/2), none for the
+        // laws whose proportional path is filtered; the ladder spans them all.
+        let rows = thesis_rows();
+        let gain = |t: &str, r: &str| {
+            proportional_gain_mm_per_n(rows.iter().find(|x| x.table == t && x.row == r).unwrap())
+        };
+        assert_eq!(gain("5.11", "PI/PD"), Some(1.2));
+        assert_eq!(gain("5.10", "Test 10"), Some(0.25));
+        assert_eq!(gain("5.11", "FOPI/PD"), None);
+        assert_eq!(gain("5.6", "Best FO/PD"), None);
+        let gains: Vec<f64> = rows.iter().filter_map(proportional_gain_mm_per_n).collect();
+        assert_eq!(gains.len(), 14);
+        let (lo, hi) = (FREE_AIR_GAINS_MM_PER_N[0], FREE_AIR_GAINS_MM_PER_N[8]);
+        assert!(gains.iter().all(|&g| g > 5.0 * lo && g < hi), "{gains:?}");
+    }
 
     #[test]
     fn every_thesis_row_is_read_with_its_numbers() {

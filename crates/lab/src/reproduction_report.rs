@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use crate::findings::Finding;
-use crate::reproduce::{Agreement, FIT_TABLES, RowResult, agreement};
+use crate::reproduce::{Agreement, FIT_TABLES, RowResult, agreement, proportional_gain_mm_per_n};
 
 const METRICS: [&str; 4] = ["E_p^x (mm)", "E_p^z (mm)", "E_f^x (N)", "E_f^z (N)"];
 
@@ -67,10 +67,20 @@ fn reason(r: &RowResult, all: &[RowResult], metric: usize) -> String {
     // that read beyond the JR3's ±100 N (x, y) went unstable (the thesis rows run on
     // past an overrange so that their numbers exist at all).
     if let Some(o) = r.overrange {
-        let when = if o.touching {
-            "in contact"
-        } else {
-            "before the pad touched the bowl: the force law fed the tool's own inertia back"
+        let when = match (o.touching, r.free_air, proportional_gain_mm_per_n(&r.row)) {
+            (true, Some(l), Some(g)) if l.unstable_mm_per_n.is_some_and(|u| g >= u) => format!(
+                "in contact; its proportional force feedback KP_f/K_t = {g:.3} mm/N is beyond what the simulated arm holds in free air too ({})",
+                l.describe()
+            ),
+            (true, ..) => "in contact".to_string(),
+            (false, Some(l), Some(g)) => format!(
+                "before the pad touched the bowl: its proportional force feedback KP_f/K_t = {g:.3} mm/N fed the tool's own inertia back, where the simulated arm in free air is {}",
+                l.describe()
+            ),
+            (false, ..) => {
+                "before the pad touched the bowl: the force law fed the tool's own inertia back"
+                    .to_string()
+            }
         };
         return format!(
             "the simulated loop went unstable: |f| reached {:.0} N, beyond the JR3's ±{:.0} N, first at {:.1} s, {when}",
@@ -203,7 +213,8 @@ pub fn tables_text(results: &[RowResult]) -> String {
     out
 }
 
-/// The agreement lines for the fit and held-out sets.
+/// The agreement lines for the fit and held-out sets, and, when measured, the free-air
+/// limit of proportional force feedback beside the PI/PD rows' gains.
 pub fn agreement_lines(results: &[RowResult]) -> Vec<String> {
     let fit: Vec<&RowResult> = results
         .iter()
@@ -223,10 +234,25 @@ pub fn agreement_lines(results: &[RowResult]) -> Vec<String> {
     if !fit.is_empty() {
         let _ = write!(fit_line, "; loss {:.4}", crate::calibrate::loss(fit));
     }
-    vec![
+    let mut lines = vec![
         fit_line,
         line("held-out set (every other table)", agreement(held)),
-    ]
+    ];
+    // The PI/PD rows' gains against what the simulated arm holds before contact.
+    if let Some(l) = results.iter().find_map(|r| r.free_air) {
+        let gains: Vec<f64> = results
+            .iter()
+            .filter_map(|r| proportional_gain_mm_per_n(&r.row))
+            .collect();
+        let (lo, hi) = gains.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &g| {
+            (lo.min(g), hi.max(g))
+        });
+        lines.push(format!(
+            "free air, proportional force feedback KP_f/K_t: the simulated arm is {}; the thesis ran its PI/PD rows at {lo:.3}–{hi:.3} mm/N",
+            l.describe()
+        ));
+    }
+    lines
 }
 
 /// The whole reproduction as Markdown.
@@ -289,7 +315,7 @@ pub fn markdown(results: &[RowResult], findings: &[Finding], figure: Option<&str
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reproduce::Overrange;
+    use crate::reproduce::{FreeAirLimit, Overrange};
     use crate::scenario::Scenario;
 
     fn result(overrange: Option<Overrange>) -> RowResult {
@@ -302,6 +328,7 @@ mod tests {
             failed: None,
             shared_with: None,
             overrange,
+            free_air: None,
         }
     }
 
@@ -325,6 +352,50 @@ mod tests {
     }
 
     #[test]
+    fn an_unstable_pi_row_is_set_against_the_free_air_limit() {
+        // Property: a PI/PD row gone unstable before contact names its own KP_f/K_t
+        // and the measured free-air limit; in contact, it names the limit only when
+        // its gain is beyond it; and the agreement lines add the limit beside the PI/PD
+        // rows' range of gains.
+        let rows = crate::reproduce::thesis_rows();
+        let pi = rows
+            .iter()
+            .find(|r| r.table == "5.9" && r.row == "Test 8")
+            .unwrap();
+        let limit = FreeAirLimit {
+            stable_mm_per_n: Some(0.01),
+            unstable_mm_per_n: Some(0.02),
+        };
+        let at = |touching: bool, limit: FreeAirLimit| RowResult {
+            row: pi.clone(),
+            free_air: Some(limit),
+            ..result(Some(Overrange {
+                peak_n: 249.0,
+                first_s: 27.3,
+                touching,
+            }))
+        };
+        let before = reason(&at(false, limit), &[], 2);
+        assert!(
+            before.contains("KP_f/K_t = 0.150 mm/N")
+                && before.contains("stable up to 0.01 mm/N, unstable from 0.02 mm/N"),
+            "{before}"
+        );
+        assert!(reason(&at(true, limit), &[], 2).contains("beyond what the simulated arm holds"));
+        let generous = FreeAirLimit {
+            stable_mm_per_n: Some(0.2),
+            unstable_mm_per_n: Some(0.5),
+        };
+        assert!(reason(&at(true, generous), &[], 2).ends_with("in contact"));
+        let lines = agreement_lines(&[at(false, limit)]);
+        assert!(
+            lines[2].contains("unstable from 0.02 mm/N")
+                && lines[2].ends_with("PI/PD rows at 0.150–0.150 mm/N"),
+            "{lines:?}"
+        );
+    }
+
+    #[test]
     fn a_position_miss_the_free_air_row_shares_is_laid_on_the_servo() {
         // Property: a position cell off by more than 2× is explained by the free-air
         // (no-bowl) row only when that row misses the same axis the same way, and
@@ -339,6 +410,7 @@ mod tests {
             failed: None,
             shared_with: None,
             overrange: None,
+            free_air: None,
         };
         let no_bowl = rows.iter().find(|r| r.tool == "none").unwrap();
         let best = rows.iter().find(|r| r.table == "5.6").unwrap();
