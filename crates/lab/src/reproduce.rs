@@ -260,8 +260,8 @@ pub const FREE_AIR_GAINS_MM_PER_N: [f64; 9] = [0.005, 0.01, 0.02, 0.05, 0.1, 0.2
 /// Before contact the sensor reads the tool's own inertia (the 0.75 kg below the
 /// gauge): a force law with a proportional path `KP_f/K_t` (mm/N) moves `p_o` by that
 /// much per newton of it, and the loop `p_o → servo → tool acceleration → reading`
-/// is stable only while `m ω² |T(jω)| KP_f/K_t < 1` wherever its phase turns by
-/// 180° (`T`: the arm's response to `p_o`, with the sensor's filter). Measured on
+/// is stable only while `m ω² |T(jω)| G < 1` (G = KP_f/K_t in m/N) wherever its phase
+/// turns by 180° (`T`: the arm's response to `p_o`, with the sensor's filter). Measured on
 /// [`free_air_scenario`] at each [`FREE_AIR_GAINS_MM_PER_N`]: a pass is stable when
 /// it runs to its end and its reading never exceeds the normal-force setpoint
 /// `F_N` (a free-air reading that large is the loop driving the tool, not the tool's
@@ -314,6 +314,14 @@ pub fn free_air_scenario(base: &Scenario, g: f64) -> Scenario {
     c.stop_on_overrange = false;
     c.frozen_reading_ticks = 0;
     s
+}
+
+/// [`free_air_scenario`] at each of [`FREE_AIR_GAINS_MM_PER_N`].
+fn free_air_ladder(base: &Scenario) -> Vec<Scenario> {
+    FREE_AIR_GAINS_MM_PER_N
+        .iter()
+        .map(|&g| free_air_scenario(base, g))
+        .collect()
 }
 
 /// Whether a free-air pass held ([`FreeAirLimit`]'s criterion).
@@ -415,11 +423,8 @@ pub fn reproduce(
         }
     }
     // The free-air ladder runs beside the rows when a PI/PD row needs it.
-    let ladder: Vec<Scenario> = if rows.iter().any(|r| proportional_gain_mm_per_n(r).is_some()) {
-        FREE_AIR_GAINS_MM_PER_N
-            .iter()
-            .map(|&g| free_air_scenario(base, g))
-            .collect()
+    let ladder = if rows.iter().any(|r| proportional_gain_mm_per_n(r).is_some()) {
+        free_air_ladder(base)
     } else {
         Vec::new()
     };
@@ -522,10 +527,7 @@ pub fn free_air_limit(
     base: &Scenario,
     jobs: usize,
 ) -> (FreeAirLimit, [bool; FREE_AIR_GAINS_MM_PER_N.len()]) {
-    let ladder: Vec<Scenario> = FREE_AIR_GAINS_MM_PER_N
-        .iter()
-        .map(|&g| free_air_scenario(base, g))
-        .collect();
+    let ladder = free_air_ladder(base);
     let work: Vec<&Scenario> = ladder.iter().collect();
     let records = run_pool(&work, jobs, 0, None, &|_, _| {});
     let stable = ladder_outcomes(&records);
