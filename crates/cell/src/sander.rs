@@ -424,15 +424,19 @@ enum Tracked {
 }
 
 impl Tracked {
-    /// The state after an exact query at `p` (bowl frame, mm): a new patch reaching
-    /// `reach` mm, unless the bowl declined one within that reach of `p` before.
-    fn renewed<S: BowlSurface + ?Sized>(self, bowl: &S, p: &Point3<f64>, reach: f64) -> Self {
-        match self {
-            Tracked::Declined(x) if (p - x).norm_squared() < reach * reach => self,
-            _ => bowl
-                .patch(p, reach)
-                .map_or(Tracked::Declined(*p), Tracked::Patch),
+    /// Renews the state in place after an exact query at `p` (bowl frame, mm): a new
+    /// patch reaching `reach` mm, unless the bowl declined one within that reach of `p`
+    /// before (in place: a declined state, the common case by a junction, is then not
+    /// copied at all).
+    fn renew<S: BowlSurface + ?Sized>(&mut self, bowl: &S, p: &Point3<f64>, reach: f64) {
+        if let Tracked::Declined(x) = self
+            && (p - *x).norm_squared() < reach * reach
+        {
+            return;
         }
+        *self = bowl
+            .patch(p, reach)
+            .map_or(Tracked::Declined(*p), Tracked::Patch);
     }
 }
 
@@ -925,8 +929,7 @@ impl SanderContact {
                                     Err(d) => *d < b.band[j] + patch_reach + 1.0,
                                 };
                                 if near {
-                                    self.patches[k] =
-                                        self.patches[k].renewed(bowl, &at, patch_reach);
+                                    self.patches[k].renew(bowl, &at, patch_reach);
                                 }
                             }
                             let s = match answer {
