@@ -273,17 +273,20 @@ pub struct FreeAirLimit {
     pub stable_mm_per_n: Option<f64>,
     /// Smallest ladder gain whose pass went unstable, mm/N (`None`: none did).
     pub unstable_mm_per_n: Option<f64>,
+    /// The joint PD's `(KP_p, KD_p)` the ladder ran at (V/deg, V·s/deg).
+    pub servo: (f64, f64),
 }
 
 impl FreeAirLimit {
     /// The limit from the ladder's outcomes, `stable[i]` for
-    /// [`FREE_AIR_GAINS_MM_PER_N`]`[i]`.
-    pub fn from_ladder(stable: &[bool; FREE_AIR_GAINS_MM_PER_N.len()]) -> Self {
+    /// [`FREE_AIR_GAINS_MM_PER_N`]`[i]`, run at the joint PD gains `servo`.
+    pub fn from_ladder(stable: &[bool; FREE_AIR_GAINS_MM_PER_N.len()], servo: (f64, f64)) -> Self {
         let first_unstable = stable.iter().position(|s| !s);
         let below = first_unstable.unwrap_or(stable.len());
         Self {
             stable_mm_per_n: below.checked_sub(1).map(|i| FREE_AIR_GAINS_MM_PER_N[i]),
             unstable_mm_per_n: first_unstable.map(|i| FREE_AIR_GAINS_MM_PER_N[i]),
+            servo,
         }
     }
 
@@ -314,6 +317,11 @@ pub fn free_air_scenario(base: &Scenario, g: f64) -> Scenario {
     c.stop_on_overrange = false;
     c.frozen_reading_ticks = 0;
     s
+}
+
+/// A scenario's joint PD gains `(KP_p, KD_p)`.
+pub fn servo(s: &Scenario) -> (f64, f64) {
+    (s.controller.kp_p, s.controller.kd_p)
 }
 
 /// [`free_air_scenario`] at each of [`FREE_AIR_GAINS_MM_PER_N`].
@@ -434,8 +442,9 @@ pub fn reproduce(
         .chain(&ladder)
         .collect();
     let records = run_pool(&work, jobs, unique.len(), plots_dir, progress);
-    let free_air = (!ladder.is_empty())
-        .then(|| FreeAirLimit::from_ladder(&ladder_outcomes(&records[unique.len()..])));
+    let free_air = (!ladder.is_empty()).then(|| {
+        FreeAirLimit::from_ladder(&ladder_outcomes(&records[unique.len()..]), servo(base))
+    });
     let mut out = Vec::with_capacity(rows.len());
     for (i, row) in rows.into_iter().enumerate() {
         let k = run_of[i];
@@ -531,7 +540,7 @@ pub fn free_air_limit(
     let work: Vec<&Scenario> = ladder.iter().collect();
     let records = run_pool(&work, jobs, 0, None, &|_, _| {});
     let stable = ladder_outcomes(&records);
-    (FreeAirLimit::from_ladder(&stable), stable)
+    (FreeAirLimit::from_ladder(&stable, servo(base)), stable)
 }
 
 /// Each ladder run's outcome (true: stable), in [`FREE_AIR_GAINS_MM_PER_N`]'s order.
@@ -685,7 +694,7 @@ mod tests {
         // Property: the limit brackets the first unstable gain, whatever follows it,
         // and the ends of the ladder read as such.
         let mut stable = [true; FREE_AIR_GAINS_MM_PER_N.len()];
-        let all = FreeAirLimit::from_ladder(&stable);
+        let all = FreeAirLimit::from_ladder(&stable, (7.5, 0.02));
         assert_eq!(
             (all.stable_mm_per_n, all.unstable_mm_per_n),
             (Some(2.0), None)
@@ -693,7 +702,7 @@ mod tests {
         assert_eq!(all.describe(), "stable up to 2 mm/N, the most tried");
         stable[2] = false;
         stable[5] = false;
-        let l = FreeAirLimit::from_ladder(&stable);
+        let l = FreeAirLimit::from_ladder(&stable, (7.5, 0.02));
         assert_eq!(
             (l.stable_mm_per_n, l.unstable_mm_per_n),
             (Some(0.01), Some(0.02))
@@ -703,7 +712,7 @@ mod tests {
             "stable up to 0.01 mm/N, unstable from 0.02 mm/N"
         );
         stable[0] = false;
-        let none = FreeAirLimit::from_ladder(&stable);
+        let none = FreeAirLimit::from_ladder(&stable, (7.5, 0.02));
         assert_eq!(
             (none.stable_mm_per_n, none.unstable_mm_per_n),
             (None, Some(0.005))

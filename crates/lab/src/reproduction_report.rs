@@ -6,7 +6,9 @@
 use std::fmt::Write as _;
 
 use crate::findings::Finding;
-use crate::reproduce::{Agreement, FIT_TABLES, RowResult, agreement, proportional_gain_mm_per_n};
+use crate::reproduce::{
+    Agreement, FIT_TABLES, FreeAirLimit, RowResult, agreement, proportional_gain_mm_per_n, servo,
+};
 
 const METRICS: [&str; 4] = ["E_p^x (mm)", "E_p^z (mm)", "E_f^x (N)", "E_f^z (N)"];
 
@@ -69,13 +71,15 @@ fn reason(r: &RowResult, all: &[RowResult], metric: usize) -> String {
     if let Some(o) = r.overrange {
         let when = match (o.touching, r.free_air, proportional_gain_mm_per_n(&r.row)) {
             (true, Some(l), Some(g)) if l.unstable_mm_per_n.is_some_and(|u| g >= u) => format!(
-                "in contact; its proportional force feedback KP_f/K_t = {g:.3} mm/N is beyond what the simulated arm holds in free air too ({})",
-                l.describe()
+                "in contact; its proportional force feedback KP_f/K_t = {g:.3} mm/N is beyond what the simulated arm holds in free air too ({}{})",
+                l.describe(),
+                other_servo(r, &l)
             ),
             (true, ..) => "in contact".to_string(),
             (false, Some(l), Some(g)) => format!(
-                "before the pad touched the bowl: its proportional force feedback KP_f/K_t = {g:.3} mm/N fed the tool's own inertia back, where the simulated arm in free air is {}",
-                l.describe()
+                "before the pad touched the bowl: its proportional force feedback KP_f/K_t = {g:.3} mm/N fed the tool's own inertia back, where the simulated arm in free air is {}{}",
+                l.describe(),
+                other_servo(r, &l)
             ),
             (false, ..) => {
                 "before the pad touched the bowl: the force law fed the tool's own inertia back"
@@ -142,6 +146,19 @@ fn reason(r: &RowResult, all: &[RowResult], metric: usize) -> String {
         return format!("see the row's note: {}", r.row.note);
     }
     "the cell's fitted parameters do not carry to this row's regime".into()
+}
+
+/// `", measured at KP_p 7.5 and KD_p 0.02 where this row runs …"` when the row's
+/// joint PD differs from the free-air ladder's, else nothing.
+fn other_servo(r: &RowResult, l: &FreeAirLimit) -> String {
+    let (kp, kd) = servo(&r.scenario);
+    if (kp, kd) == l.servo {
+        return String::new();
+    }
+    format!(
+        ", measured at KP_p {} and KD_p {} where this row runs KP_p {kp} and KD_p {kd}",
+        l.servo.0, l.servo.1
+    )
 }
 
 fn tables_in_order(results: &[RowResult]) -> Vec<String> {
@@ -315,7 +332,7 @@ pub fn markdown(results: &[RowResult], findings: &[Finding], figure: Option<&str
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reproduce::{FreeAirLimit, Overrange};
+    use crate::reproduce::Overrange;
     use crate::scenario::Scenario;
 
     fn result(overrange: Option<Overrange>) -> RowResult {
@@ -365,6 +382,7 @@ mod tests {
         let limit = FreeAirLimit {
             stable_mm_per_n: Some(0.01),
             unstable_mm_per_n: Some(0.02),
+            servo: (7.5, 0.02),
         };
         let at = |touching: bool, limit: FreeAirLimit| RowResult {
             row: pi.clone(),
@@ -378,13 +396,32 @@ mod tests {
         let before = reason(&at(false, limit), &[], 2);
         assert!(
             before.contains("KP_f/K_t = 0.150 mm/N")
-                && before.contains("stable up to 0.01 mm/N, unstable from 0.02 mm/N"),
+                && before.ends_with("stable up to 0.01 mm/N, unstable from 0.02 mm/N"),
             "{before}"
+        );
+        // A row on other servo gains (Table D.2 Test 3, KP_p 12.5) is told the limit
+        // was measured on the ladder's.
+        let d2 = rows
+            .iter()
+            .find(|r| r.table == "D.2" && r.row == "Test 3")
+            .unwrap();
+        let other = RowResult {
+            row: d2.clone(),
+            scenario: d2.scenario(&Scenario::default()),
+            ..at(false, limit)
+        };
+        let text = reason(&other, &[], 2);
+        assert!(
+            text.ends_with(
+                ", measured at KP_p 7.5 and KD_p 0.02 where this row runs KP_p 12.5 and KD_p 0"
+            ),
+            "{text}"
         );
         assert!(reason(&at(true, limit), &[], 2).contains("beyond what the simulated arm holds"));
         let generous = FreeAirLimit {
             stable_mm_per_n: Some(0.2),
             unstable_mm_per_n: Some(0.5),
+            ..limit
         };
         assert!(reason(&at(true, generous), &[], 2).ends_with("in contact"));
         let lines = agreement_lines(&[at(false, limit)]);
