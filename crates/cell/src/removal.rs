@@ -377,8 +377,8 @@ fn kernel_radius(a: f64) -> f64 {
 /// The Preston removal of each pad sample summed over the physics steps between two
 /// deposits into a [`RemovalMap`]: the volume `Σ k·p·v·a·Δt` and its volume-weighted
 /// centroid (surface point and profile foot). A simulation adds every step and flushes
-/// every few milliseconds: no step's removal is dropped, and the map's kernel work is
-/// done once per interval. Over an interval the pad moves a fraction of a millimetre
+/// every few tens of milliseconds: no step's removal is dropped, and the map's kernel
+/// work is done once per interval. Over an interval the pad moves about a millimetre
 /// and each sample runs round its orbit (≤ 2.5 mm from its centroid), both small
 /// against the kernel's ≈ 13 mm radius (the 32-cell pad).
 #[derive(Clone, Debug, PartialEq)]

@@ -89,8 +89,12 @@ pub struct Workpiece {
     /// Interval between deposits into the removal map, s (rounded to whole physics
     /// steps). Every step's Preston removal is summed per pad sample
     /// ([`RemovalAccumulator`]) and deposited at its centroid once per interval and when
-    /// contact ends: the 10 ms default moves the pad a fraction of a millimetre, small
-    /// against the map's 5 mm cells, and spares the map's kernel work on 19 steps in 20.
+    /// contact ends. The 40 ms default moves the pad about 1.2 mm at the thesis's
+    /// ≈ 30 mm/s, under half a map cell (5 mm) and a tenth of the deposit kernel's
+    /// ≈ 13 mm, and spares the kernel work on 79 steps in 80: against 10 ms the default
+    /// run's removal mean, spread and largest depth move by 0.1 % (8.65 → 8.66 µm,
+    /// 7.93 → 7.94 µm, 39.02 → 39.05 µm), its coverage not at all, and a contact step
+    /// costs 2.4–3.1 k instructions (5–6 %) less.
     pub removal_interval_s: f64,
 }
 
@@ -162,7 +166,7 @@ impl SimConfig {
                 },
                 chuck,
                 removal_cell_mm: 5.0,
-                removal_interval_s: 1e-2,
+                removal_interval_s: 4e-2,
             }),
             sensor: Jr3Spec::default(),
             calibration: ForceCalibration::thesis_jr3(),
