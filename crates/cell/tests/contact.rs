@@ -25,6 +25,17 @@ fn to_world(bowl: &TrueBowl, s: &cell::SurfaceSample) -> (Point3<f64>, Vector3<f
     (t.transform_point(&s.closest), t.transform_vector(&s.normal))
 }
 
+/// The nominal bowl made true by seed `seed` (default variation), its frame at `pose`.
+fn true_bowl(seed: u64, pose: Pose) -> TrueBowl {
+    TrueBowl::generate(
+        BowlDimensions::NOMINAL,
+        pose,
+        &TrueBowlVariation::default(),
+        seed,
+    )
+    .unwrap()
+}
+
 /// A pad of `rings` rings with 6 cells in the first (fronts split `refine`), the
 /// reference, and the default pad, both with foam `foam` (N/mm³).
 fn reference_and_default(
@@ -241,13 +252,7 @@ fn sander_disturbance_exceeds_btu_fivefold() {
 /// a narrower contact) within 4.5 % and 3 %.
 #[test]
 fn partial_contact_and_sampling_convergence() {
-    let bowl = TrueBowl::generate(
-        BowlDimensions::NOMINAL,
-        Pose::identity(),
-        &TrueBowlVariation::default(),
-        4,
-    )
-    .unwrap();
+    let bowl = true_bowl(4, Pose::identity());
     for (foam, worst_bound, mean_bound) in [(0.01, 0.025, 0.015), (0.05, 0.045, 0.03)] {
         let (mut reference, mut coarse) =
             reference_and_default(foam, 24, FrontRefinement::Everywhere);
@@ -305,13 +310,7 @@ fn partial_contact_and_sampling_convergence() {
 /// where partly pressed, the 32-cell pad was 10–32 % off here on the mean.)
 #[test]
 fn rim_corner_contact_is_resolved() {
-    let bowl = TrueBowl::generate(
-        BowlDimensions::NOMINAL,
-        Pose::identity(),
-        &TrueBowlVariation::default(),
-        4,
-    )
-    .unwrap();
+    let bowl = true_bowl(4, Pose::identity());
     let rim = 0.5 * bowl.parts().dimensions.rim_diameter;
     let depth = bowl.parts().dimensions.depth;
     for foam in [0.01, 0.05] {
@@ -434,13 +433,7 @@ fn preston_integral_is_reproduced() {
 #[test]
 fn contact_is_deterministic_for_equal_seeds() {
     let run = |seed| {
-        let bowl = TrueBowl::generate(
-            BowlDimensions::NOMINAL,
-            Pose::translation(600.0, 0.0, 0.0),
-            &TrueBowlVariation::default(),
-            seed,
-        )
-        .unwrap();
+        let bowl = true_bowl(seed, Pose::translation(600.0, 0.0, 0.0));
         let mut c = SanderContact::new(SanderModel::default()).unwrap();
         let s = bowl.closest_point(&Point3::new(90.0, 20.0, 15.0));
         let dir = -bowl.world_from_bowl().transform_vector(&s.normal);
@@ -464,13 +457,7 @@ fn contact_is_deterministic_for_equal_seeds() {
 /// (The default pad's cells are wider than a ring and carry its average instead.)
 #[test]
 fn wood_bands_modulate_contact() {
-    let bowl = TrueBowl::generate(
-        BowlDimensions::NOMINAL,
-        Pose::identity(),
-        &TrueBowlVariation::default(),
-        21,
-    )
-    .unwrap();
+    let bowl = true_bowl(21, Pose::identity());
     let fine = SanderModel {
         pad: PadModel {
             rings: 24,
@@ -537,13 +524,7 @@ fn fast_contact_matches_refined_query() {
     let mut exact = SanderContact::new(SanderModel::default()).unwrap();
     let mut worst: f64 = 0.0;
     for seed in [1, 4, 9] {
-        let bowl = TrueBowl::generate(
-            BowlDimensions::NOMINAL,
-            Pose::translation(600.0, 0.0, 0.0),
-            &TrueBowlVariation::default(),
-            seed,
-        )
-        .unwrap();
+        let bowl = true_bowl(seed, Pose::translation(600.0, 0.0, 0.0));
         let refined = RefinedQuery(&bowl);
         let depth = bowl.parts().dimensions.depth;
         let rim = 0.5 * bowl.parts().dimensions.rim_diameter;
@@ -608,17 +589,6 @@ fn fast_contact_matches_refined_query() {
     );
 }
 
-/// The seeded true bowl the side-by-side evaluation tests run on.
-fn test_bowl(seed: u64) -> TrueBowl {
-    TrueBowl::generate(
-        BowlDimensions::NOMINAL,
-        Pose::translation(500.0, 0.0, 0.0),
-        &TrueBowlVariation::default(),
-        seed,
-    )
-    .unwrap()
-}
-
 /// Down the wall from z = 90 to 30 mm at 30 mm/s, the pad approaching from 40 mm off
 /// the surface to 0.6 mm into it over the first 0.9 s, its tilt rocking between 15°
 /// and 45° so the far side's samples come and go: the tool at time `t` (s).
@@ -647,7 +617,7 @@ fn matches_stand_alone(
     steps: usize,
     tool_at: impl Fn(&TrueBowl, f64) -> ToolState,
 ) -> usize {
-    let bowl = test_bowl(seed);
+    let bowl = true_bowl(seed, Pose::translation(500.0, 0.0, 0.0));
     let mut kept = SanderContact::new(model).unwrap();
     let mut fresh = SanderContact::new(model).unwrap();
     let mut touching = 0;
@@ -717,7 +687,7 @@ fn coherent_evaluation_equals_the_stand_alone_one_when_the_pad_leaves() {
 /// the mean normal force within 0.01 % (0.002 % seen); both touch on the same steps.
 #[test]
 fn tracking_evaluation_agrees_with_the_stand_alone_one() {
-    let bowl = test_bowl(3);
+    let bowl = true_bowl(3, Pose::translation(500.0, 0.0, 0.0));
     let mut tracking = SanderContact::new(SanderModel::default()).unwrap();
     let mut fresh = SanderContact::new(SanderModel::default()).unwrap();
     let (mut worst_normal, mut worst_force) = (0.0f64, 0.0f64);
