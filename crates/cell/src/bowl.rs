@@ -246,7 +246,10 @@ pub fn near_rim_corner(profile: &BowlProfile, s: &SurfaceSample, reach: f64) -> 
 /// stand for its neighbourhood.
 #[inline]
 pub fn near_junction(profile: &BowlProfile, s: &SurfaceSample, reach: f64) -> bool {
-    let (a, rim, h) = (profile.flat_radius(), profile.rim_radius(), profile.depth());
+    if near_rim_corner(profile, s, reach) {
+        return true;
+    }
+    let a = profile.flat_radius();
     let (r, z) = (s.profile_r, s.profile_z);
     match s.segment {
         ProfileSegment::Flat => a - r <= reach,
@@ -255,9 +258,9 @@ pub fn near_junction(profile: &BowlProfile, s: &SurfaceSample, reach: f64) -> bo
             // overflow-safe hypot costs more than the rest of the test.
             let r2 = reach * reach;
             let rc2 = s.closest.x * s.closest.x + s.closest.y * s.closest.y;
-            let (da, dr) = ((r - a, z), (rim - r, h - z));
-            rc2 <= r2 || da.0 * da.0 + da.1 * da.1 <= r2 || dr.0 * dr.0 + dr.1 * dr.1 <= r2
+            rc2 <= r2 || (r - a) * (r - a) + z * z <= r2
         }
+        // On the rim's pieces `near_rim_corner` already holds.
         ProfileSegment::RimTop | ProfileSegment::OuterWall => true,
     }
 }
